@@ -5,6 +5,7 @@
 #   make test      every CMocka and pytest test     (SANITIZE=1: under ASan + UBSan)
 #   make report    the validation suite at default resolution -> reports/latest/
 #   make bench     the dam-break benchmark -> build/bench/bench.csv
+#   make bench-compare [REV=HEAD~1]   this tree against a baseline commit, as ratios
 #   make install PREFIX=/usr/local
 #   make clean
 
@@ -46,7 +47,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 DEPS_STAMP := $(VENV)/.sph2d-deps
 
-.PHONY: all deps apt-deps build-all test test-c test-py report bench install clean lib cli plugins
+.PHONY: all deps apt-deps build-all test test-c test-py report bench bench-compare install clean lib cli plugins
 
 all: $(DEPS_STAMP)
 	@$(MAKE) --no-print-directory build-all
@@ -177,6 +178,10 @@ bench: $(DEPS_STAMP)
 	@$(MAKE) --no-print-directory build-all $(BENCH_BIN)
 	@mkdir -p $(BUILD)/bench
 	$(BENCH_BIN) --plugin-path $(BUILD)/plugins --csv $(BUILD)/bench/bench.csv $(BENCH_ARGS)
+
+bench-compare: $(DEPS_STAMP)
+	@$(MAKE) --no-print-directory build-all $(BENCH_BIN)
+	@REV=$(or $(REV),HEAD~1) sh core/bench/compare.sh
 
 # ---------------------------------------------------------------- install
 install: all

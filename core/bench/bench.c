@@ -13,9 +13,13 @@
 #include "../tests/tank.h"
 #include "sim.h"
 
-/* Mirrors DualSPHysics 5.4's CaseDambreakVal2D: a column 1 m wide and 2 m high in a tank
- * 4 m long and 3 m high, one layer of dynamic boundary particles, h = 1.414 dx, Wendland,
- * c0 = 20 sqrt(2 g) (coefsound 20 on the 2 m column), alpha = 0.02, delta-SPH 0.1, CFL 0.2. */
+/* Mirrors DualSPHysics 5.4's examples/main/01_DamBreak/CaseDambreakVal2D_Def.xml, the case of
+ * the peer figures: a column 1 m wide and 2 m high in a tank 4 m long and 3 m high, one layer
+ * of dynamic boundary particles, h = 1.414 dx (coefh 1: h = sqrt(2) dp in 2D), Wendland,
+ * c0 = 20 sqrt(2 g) (coefsound 20 on the 2 m column), alpha = 0.02, CFL 0.2, and its
+ * StepAlgorithm 1 (Verlet) with VerletSteps 40 and DensityDT 2 (Fourtakas) of value 0.1.
+ * The symplectic integrator, sph2d's default for the validation cases, runs as an extra row
+ * at dx = 0.01: it makes two force evaluations per step. */
 static int build(sph2d_case *c, double dx, int integrator)
 {
     const double g = 9.81;
@@ -25,6 +29,8 @@ static int build(sph2d_case *c, double dx, int integrator)
     c->params.delta_sph = 0.1;
     c->params.cfl = 0.2;
     c->params.integrator = integrator;
+    c->params.verlet_euler_every = 40;
+    c->params.delta_sph_variant = SPH2D_DELTA_FOURTAKAS;
     c->params.hydrostatic_init = 1;
     c->params.hydrostatic_surface_y = (floor(2.0 / dx + 1e-9) + 0.5) * dx;
     return 0;
@@ -156,8 +162,8 @@ int main(int argc, char **argv)
     bench_config configs[16];
     size_t nc = 0;
     for (size_t k = 0; k < 4; k++)
-        configs[nc++] = (bench_config){dxs[k], SPH2D_INTEGRATOR_SYMPLECTIC};
-    configs[nc++] = (bench_config){0.01, SPH2D_INTEGRATOR_VERLET};
+        configs[nc++] = (bench_config){dxs[k], SPH2D_INTEGRATOR_VERLET};
+    configs[nc++] = (bench_config){0.01, SPH2D_INTEGRATOR_SYMPLECTIC};
 
     FILE *out = csv ? fopen(csv, "w") : NULL;
     if (csv && !out) {
@@ -167,8 +173,8 @@ int main(int argc, char **argv)
     if (out)
         fprintf(out, "dx_m,integrator,threads,particles,steps,wall_s,particle_steps_per_s,"
                      "ns_per_particle_step,peak_rss_mib,bytes_per_particle,rss_target_mib\n");
-    printf("sph2d %s benchmark: DualSPHysics CaseDambreakVal2D geometry, Wendland, h = 1.414 dx, "
-           "delta-SPH 0.1, CFL 0.2, no output\n\n",
+    printf("sph2d %s benchmark: DualSPHysics CaseDambreakVal2D (Verlet, Euler every 40 steps, "
+           "Wendland, h = 1.414 dx, Fourtakas delta-SPH 0.1, CFL 0.2), no output\n\n",
            SPH2D_VERSION);
     printf("%7s %-10s %3s %8s %6s %8s %12s %8s %9s %8s %10s\n", "dx", "integrator", "thr", "N",
            "steps", "wall s", "p-steps/s", "ns/p-s", "peak MiB", "B/part", "target MiB");
@@ -198,7 +204,7 @@ int main(int argc, char **argv)
             if (out)
                 fprintf(out, "%g,%s,%d,%zu,%ld,%.4f,%.6e,%.3f,%.3f,%.1f,%.3f\n", configs[k].dx, iname,
                         threads, r.particles, r.steps, r.wall_s, ps, ns, peak_mib, bpp, target);
-            if (threads == 1 && configs[k].integrator == SPH2D_INTEGRATOR_SYMPLECTIC) {
+            if (threads == 1 && configs[k].integrator == SPH2D_INTEGRATOR_VERLET) {
                 if (configs[k].dx == 0.015)
                     ns_small = ns;
                 if (configs[k].dx == 0.0035)

@@ -10,6 +10,7 @@ from typing import List, Optional
 from sphval import __version__, cases, casefile
 from sphval.errors import InputError, SphvalError
 from sphval.params import describe, parse_sets
+from sphval.solver import REPO
 
 
 class _Parser(argparse.ArgumentParser):
@@ -50,11 +51,15 @@ def _parser() -> argparse.ArgumentParser:
 
     rp = sub.add_parser("report", help="the HTML report of run directories")
     rp.add_argument("runs", nargs="*", metavar="RUN_DIR", help="run directories (default: every one under runs/)")
-    rp.add_argument("-o", "--out", default="reports/latest", metavar="DIR", help="report folder (default: %(default)s)")
+    rp.add_argument("-o", "--out", default=str(REPO / "reports" / "latest"), metavar="DIR",
+                    help="report folder (default: <repo>/reports/latest)")
 
     s = sub.add_parser("report-suite", help="run every case (default resolution) and write the report")
     s.add_argument("-t", "--threads", type=int, metavar="N", help="sph2d threads (default: all cores)")
-    s.add_argument("-o", "--out", default="reports/latest", metavar="DIR", help="report folder (default: %(default)s)")
+    s.add_argument("-o", "--out", default=str(REPO / "reports" / "latest"), metavar="DIR",
+                   help="report folder (default: <repo>/reports/latest)")
+    s.add_argument("-r", "--resolution", default="default", choices=cases.RESOLUTION_NAMES,
+                   help="the suite's resolution (default: %(default)s; coarse: the CI check)")
     s.add_argument("--convergence", action="store_true",
                    help="also run the coarse and fine resolutions of the convergence cases (nightly: long)")
     s.add_argument("--cases", nargs="+", metavar="CASE", help="only these cases")
@@ -127,8 +132,10 @@ def cmd_run(args) -> int:
     if run.message:
         print(f"  sph2d: {run.message}")
     _print_metrics(run)
-    if not run.ok:
+    if run.status in ("unstable", "failed"):
         return 3
+    if not run.ok:  # interrupted, or the analysis failed (the harness's fault, not the solver's)
+        return 1
     return 0 if all(run.metrics["passed"]) else 1
 
 
@@ -145,7 +152,7 @@ def cmd_report_suite(args) -> int:
 
     t0 = time.time()
     runs = suite.run_suite(threads=_threads(args.threads), convergence=args.convergence, only=args.cases,
-                           progress=not args.quiet, force=args.force)
+                           progress=not args.quiet, force=args.force, resolution=args.resolution)
     index = report.write([r.dir for r in runs], args.out)
     failed = [r for r in runs if not r.ok or not all(r.metrics["passed"])]
     print(f"report: {index} ({len(runs)} runs, {time.time() - t0:.0f} s; "

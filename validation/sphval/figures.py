@@ -3,13 +3,12 @@ analytic dashed, other codes thin grey; and the particle snapshot coloured by pr
 
 from __future__ import annotations
 
-from typing import Iterable, List, Optional, Sequence, Tuple
+from typing import Optional, Sequence, Tuple
 
 import matplotlib
 
 matplotlib.use("Agg")  # files only: no display, no network
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
 
 from sphval import analysis  # noqa: E402
 
@@ -97,23 +96,3 @@ def snapshots(out_h5: str, times: Sequence[float], path: str, title: str, time_l
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
     return path
-
-
-def label_of(run) -> str:
-    """Legend text of a run: sph2d, its variant and resolution."""
-    bits = ["sph2d"]
-    if run.variant:
-        bits.append(run.variant)
-    bits.append(f"{run.resolution}, {run.resolution_text}")
-    return " ".join(bits[:1]) + " (" + ", ".join(bits[1:]) + ")"
-
-
-def group_by_variant(runs: Iterable) -> dict:
-    out: dict = {}
-    for r in runs:
-        out.setdefault(r.variant, []).append(r)
-    return out
-
-
-def colours(labels: List[str]) -> dict:
-    return {lab: SIM_COLOURS[k % len(SIM_COLOURS)] for k, lab in enumerate(labels)}

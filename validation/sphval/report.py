@@ -169,7 +169,9 @@ def _convergence_html(conv: pd.DataFrame, runs: Sequence[runmod.Run]) -> str:
 
 
 def _snapshot_name(r: runmod.Run) -> str:
-    return f"{r.case}_{(r.variant or 'base').replace('=', '').replace(' ', '')}_{r.resolution}_snapshots.png"
+    """Unique per run directory (runs/<case>/<name>): variants and custom runs do not collide."""
+    safe = "".join(c if c.isalnum() or c in "-_" else "_" for c in r.dir.name)
+    return f"{r.case}_{safe}_snapshots.png"
 
 
 def write(run_dirs: Optional[Iterable] = None, out_dir="reports/latest") -> str:

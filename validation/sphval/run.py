@@ -240,7 +240,8 @@ def execute(case_name: str, resolution: str = "default", sets: Optional[Mapping[
         if progress:
             print(f"{label}inputs unchanged since the last run in {d}: sph2d not run again", flush=True)
     else:
-        (d / "inputs.json").unlink(missing_ok=True)
+        for stale in ("inputs.json", "out.h5", "out.xdmf"):  # nothing of an older run may pass for this one
+            (d / stale).unlink(missing_ok=True)
         if progress:
             print(f"{label}running sph2d on {built.n} particles -> {d}", flush=True)
         code, tail = solver.run(str(d / "case.h5"), str(d / "out.h5"), threads=threads, progress=progress,
@@ -304,11 +305,7 @@ def _analyse(run: Run, case, params) -> None:
             fname = f"{name}.csv"
             df.to_csv(run.dir / fname, index=False)
             run.series_files[name] = fname
-        rows = case.metrics(series, params, run.resolution)
-        for r in rows:
-            if run.variant and run.variant != "custom" and len(case.VARIANTS) > 1:
-                r["quantity"] = f"{r['quantity']} [{run.variant}]"
-        run.metric_rows = rows
+        run.metric_rows = case.metrics(series, params, run.resolution)
     except Exception as e:  # the harness reports a broken analysis, it does not die of it
         run.status = "analysis failed"
         run.message = f"{type(e).__name__}: {e}"

@@ -161,8 +161,13 @@ def run(case_path: str, out_path: str, threads: Optional[int] = None, progress: 
         args += ["--threads", str(threads)]
     tail: List[str] = []
     log = open(log_path, "w") if log_path else None
+    env = dict(os.environ)
+    # OpenMP threads that spin at barriers collapse when another process shares the cores
+    # (4x slower on 2 busy cores, measured); sleeping ones cost nothing measurable alone.
+    env.setdefault("OMP_WAIT_POLICY", "passive")
     try:
-        proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, bufsize=1)
+        proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, bufsize=1,
+                                env=env)
     except OSError as e:
         raise SolverMissing(f"cannot run {args[0]}: {e}") from None
     try:

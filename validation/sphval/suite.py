@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from typing import Iterable, List, Optional, Tuple
 
 from sphval import cases, run as runmod
@@ -22,26 +23,32 @@ def entries(only: Optional[Iterable[str]] = None) -> List[Tuple[str, str, dict]]
     return out
 
 
-def resolutions(case: str, convergence: bool) -> List[str]:
-    """Coarse runs of the convergence cases are cheap and always made (the convergence table
-    then has two columns); the fine ones only with `convergence` (nightly)."""
-    if case not in CONVERGENCE_CASES:
-        return ["default"]
+def resolutions(case: str, convergence: bool, resolution: str = "default") -> List[str]:
+    """The suite's resolution; with it, for the convergence cases at the default resolution,
+    the coarse runs (cheap: the convergence table then has two columns) and, with
+    `convergence`, the fine ones (nightly)."""
+    if case not in CONVERGENCE_CASES or resolution != "default":
+        return [resolution]
     return ["coarse", "default"] + (["fine"] if convergence else [])
 
 
 def run_suite(threads: Optional[int] = None, convergence: bool = False, only=None, progress: bool = True,
-              force: bool = False) -> List[runmod.Run]:
-    plan = [(c, lab, sets, res) for c, lab, sets in entries(only) for res in resolutions(c, convergence)]
+              force: bool = False, resolution: str = "default") -> List[runmod.Run]:
+    plan = [(c, lab, sets, res) for c, lab, sets in entries(only)
+            for res in resolutions(c, convergence, resolution)]
     # every case is built (and so checked) before the first one runs
     for c, _, sets, res in plan:
         runmod.prepare(c, res, sets)
     runs = []
     for k, (c, lab, sets, res) in enumerate(plan, 1):
-        if progress:
-            print(f"== suite {k}/{len(plan)}: {c} {lab} {res}", flush=True)
+        t0 = time.time()
+        print(f"== suite {k}/{len(plan)}: {c} {lab} {res}", flush=True)
         try:
-            runs.append(runmod.execute(c, res, sets, threads=threads, progress=progress, force=force))
+            r = runmod.execute(c, res, sets, threads=threads, progress=progress, force=force)
         except InputError as e:  # cannot happen after prepare(); named for the report all the same
             raise InputError(f"suite entry {c} {lab} {res}: {e}") from None
+        passed = int(r.metrics["passed"].sum())
+        print(f"   {r.status}{' (not run again)' if r.skipped else ''}, {passed}/{len(r.metrics)} metrics pass, "
+              f"{time.time() - t0:.0f} s", flush=True)
+        runs.append(r)
     return runs

@@ -74,16 +74,17 @@ def _alternative(name, p):
 
 
 @pytest.mark.parametrize("name", cases.NAMES)
-def test_every_parameter_override_is_applied(name, tmp_path):
+def test_every_parameter_override_is_applied(name, sph2d, tmp_path):
     case = cases.get(name)
-    base = {}
+    base = runmod.prepare(name, "coarse", {})[4]
+    path = tmp_path / "c.h5"
     for key, p in case.PARAMETERS.items():
         value = _alternative(key, p)
         _, params, _, _, built = runmod.prepare(name, "coarse", {key: str(value)})
         assert params[key] == value, key
-        if not base:
-            base = runmod.prepare(name, "coarse", {})[4]
-        assert built.n > 0
+        casefile.write(built, str(path))
+        info = subprocess.run([sph2d, "info", str(path)], capture_output=True, text=True, timeout=60)
+        assert info.returncode == 0, (key, info.stderr)
     # some overrides reach the case file as they should
     checks = {"c0": lambda b: b.eos.params["c0"] == 30.0,
               "kernel": lambda b: b.kernel.id == "cubic",

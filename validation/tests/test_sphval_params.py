@@ -80,3 +80,20 @@ def test_plugin_parameters_use_the_kind_dot_name_form():
     assert plugin_params == {"eos": {"p0": "100"}, "rheology": {"beta": "0.5"}}
     with pytest.raises(InputError, match="KIND.NAME"):
         cases.resolve(db, "coarse", {"bogus.x": "1"})
+
+
+def test_every_reference_file_is_there_with_its_provenance():
+    from sphval import reference
+
+    used = set()
+    for case in cases.all_cases():
+        for ref in case.REFERENCES:
+            assert ref.path.is_file(), ref.file
+            meta = ref.meta_path.read_text()
+            assert "## Original publication" in meta and "## Where the numbers came from" in meta, ref.file
+            assert ("NUMERICAL" in ref.file) == (ref.kind == reference.NUMERICAL), ref.file
+            df = ref.load()
+            assert len(df) >= 5 and df.notna().all().all(), ref.file
+            used.add(ref.path.resolve())
+    on_disk = {p.resolve() for p in reference.root().rglob("*.csv")}
+    assert on_disk == used  # no file without a user, none used without being there

@@ -5,7 +5,6 @@ import subprocess
 import sys
 
 import pandas as pd
-import pytest
 
 from sphval import metrics, report, run as runmod
 
@@ -91,3 +90,24 @@ def test_solver_failure_is_exit_3_and_a_failed_case_in_the_report(tmp_path):
 def test_a_directory_that_is_no_run_is_refused(tmp_path):
     r = sphval("report", str(tmp_path), "--out", str(tmp_path / "rep"))
     assert r.returncode == 2 and "not a run directory" in r.stderr
+
+
+def test_report_suite_runs_and_reports(tmp_path):
+    """`make report` is `sphval report-suite`: here on one case, coarse, into a private runs/."""
+    import os
+
+    env = dict(os.environ, SPHVAL_RUNS=str(tmp_path / "runs"))
+    out = tmp_path / "report"
+    r = subprocess.run([sys.executable, "-m", "sphval", "report-suite", "--resolution", "coarse", "--cases",
+                        "hydrostatic", "--threads", "2", "--out", str(out), "--quiet"],
+                       capture_output=True, text=True, timeout=600, env=env)
+    assert r.returncode == 0, r.stderr
+    assert "== suite 1/1: hydrostatic" in r.stdout and "metrics pass" in r.stdout
+    assert (out / "index.html").is_file() and (out / "metrics.csv").is_file()
+    assert (tmp_path / "runs" / "hydrostatic" / "coarse" / "out.h5").is_file()
+    again = subprocess.run([sys.executable, "-m", "sphval", "report-suite", "--resolution", "coarse", "--cases",
+                            "hydrostatic", "--out", str(out)], capture_output=True, text=True, timeout=600, env=env)
+    assert again.returncode == 0 and "not run again" in again.stdout
+    bad = subprocess.run([sys.executable, "-m", "sphval", "report-suite", "--cases", "nosuch", "--out", str(out)],
+                         capture_output=True, text=True, timeout=60, env=env)
+    assert bad.returncode == 2 and "unknown case 'nosuch'" in bad.stderr

@@ -1,11 +1,13 @@
 """The validation cases, by name, and turning a resolution plus --set overrides into checked parameters.
 
-A case is a module with: NAME, TITLE, SUMMARY, PARAMETERS (name -> params.Param),
-RESOLUTION_PARAM and RESOLUTIONS (name -> value of that parameter), REFERENCES (a list of
-reference.Reference), VARIANTS (label -> overrides: the runs of the suite), TOLERANCES,
-check(params) -> complaints, build(params, plugins, plugin_params) -> casefile.Case,
-analyse(out_h5, params) -> {series name: DataFrame}, metrics(series, params, resolution)
--> metric rows, figures(runs, outdir) -> [(file, caption)], and SNAPSHOTS(params) -> times.
+A case is a module (data and a few functions, no class) with: NAME, TITLE, SUMMARY,
+PARAMETERS (name -> params.Param), RESOLUTION_PARAM and RESOLUTIONS (resolution name -> value
+of that parameter), REFERENCES (reference.Reference list), VARIANTS (label -> --set
+overrides: the runs of the suite, the first being the defaults), TOLERANCES (metrics.Tolerance
+with their reasons), check(params) -> complaints, build(params, plugins, plugin_params) ->
+casefile.Case, analyse(out_h5, params) -> {series name: DataFrame}, metrics(series, params,
+resolution) -> metric rows, figures_for(runs, outdir) -> [(png, caption)],
+snapshot_figure(run, outdir) -> png, and SNAPSHOTS(params) -> the snapshot times (s).
 """
 
 from __future__ import annotations

@@ -165,18 +165,20 @@ def metrics(series: Mapping[str, pd.DataFrame], params: Mapping, resolution: str
     rf, rh = _REF[refs[0]], _REF[refs[1]]
     ef, eh = rf.load(), rh.load()
     rows = []
+    n2 = f"n2={float(params['n2']):g}"
+    qf, qh = f"front Z(T), {n2}", f"residual height H(tau), {n2}"
     Tr, Zr = ef.iloc[:, 0].to_numpy(), ef.iloc[:, 1].to_numpy()
-    rows += curve_rows(NAME, resolution, "front Z(T)", rf.key, front["T"], front["Z"], Tr, Zr,
+    rows += curve_rows(NAME, resolution, qf, rf.key, front["T"], front["Z"], Tr, Zr,
                        (0.0, float(np.max(Tr))), TOLERANCES["front_nrmse"], TOLERANCES["front_max"])
     for z in (2.0, 3.0, 4.0):
         if z > Zr.max():
             continue
         t_ref = float(np.interp(z, Zr, Tr))  # the table's Z grows monotonically
         t_sim = crossing_time(front["T"], front["Z"], z)
-        rows.append(row(NAME, resolution, "front Z(T)", rf.key, f"arrival T at Z = {z:g}, sim - exp",
+        rows.append(row(NAME, resolution, qf, rf.key, f"arrival T at Z = {z:g}, sim - exp",
                         t_sim - t_ref, TOLERANCES["arrival"], sim=t_sim, ref=t_ref, unit="n t sqrt(g/a)"))
     tr, Hr = eh.iloc[:, 0].to_numpy(), eh.iloc[:, 1].to_numpy()
-    rows += curve_rows(NAME, resolution, "residual height H(tau)", rh.key, height["tau"], height["H"], tr, Hr,
+    rows += curve_rows(NAME, resolution, qh, rh.key, height["tau"], height["H"], tr, Hr,
                        (0.0, float(np.max(tr))), TOLERANCES["height_nrmse"], TOLERANCES["height_max"])
     return rows
 

@@ -312,7 +312,7 @@ def figures_for(runs, outdir: str) -> List[tuple]:
             h = r.series("heights")
             figures.simulation(ax, h["T"], h[f"{name}_h_over_H"], f"sph2d wetted length ({r.resolution_text})",
                                r.resolution, figures.SIM_COLOURS[0])
-        headline = runs[-1] if runs[-1].resolution != "fine" else runs[-1]
+        headline = next((r for r in runs if r.resolution == "default"), runs[-1])
         hh = headline.series("heights")
         ax.plot(hh["T"], hh[f"{name}_first_layer_over_H"], lw=0.8, ls="--", color=figures.SIM_COLOURS[1],
                 label=f"sph2d first layer only ({headline.resolution_text})")

@@ -43,15 +43,17 @@ REFERENCES: List = []  # analytic: p = rho0 g (H - y)
 VARIANTS = {"": {}}
 
 TOLERANCES = {
-    "nrmse": Tolerance(0.02, "weakly-compressible SPH with dynamic boundary particles holds a still tank "
-                       "hydrostatic to within 1-2% of rho0 g H away from the corners (Crespo et al. 2007, "
-                       "Adami et al. 2012); 2% of rho0 g H"),
+    "nrmse": Tolerance(0.02, "the start is exactly hydrostatic and the MLS probe exact for a linear field "
+                       "(test_sphval_analysis); what remains is the settling of the dynamic boundary "
+                       "particles and the acoustic noise of the weakly-compressible model, a few per cent "
+                       "at most in the still-tank tests of dynamic boundaries (Crespo et al. 2007): 2% of "
+                       "rho0 g H"),
     "max_error": Tolerance(0.05, "largest deviation, usually at the floor where the dynamic boundary's "
                            "density is most disturbed: 5% of rho0 g H"),
     "surface": Tolerance(0.01, "still water: the free surface stays within 1% of H (a fifth of a particle "
                          "spacing at the coarse resolution)"),
-    "vmax": Tolerance(0.01, "spurious currents of still water below 1% of sqrt(g H), the wave speed "
-                      "(Adami et al. 2012 report ~1e-3)"),
+    "vmax": Tolerance(0.01, "spurious currents of still water below 1% of sqrt(g H), the speed of the "
+                      "slowest flow the other cases resolve"),
 }
 
 
@@ -153,12 +155,13 @@ def figures_for(runs, outdir: str) -> List[tuple]:
     fig, ax = figures.new("Hydrostatic pressure, time-averaged at the end", "p / (rho0 g H)", "y / H")
     y = np.linspace(0, 1, 50)
     figures.analytic(ax, 1 - y, y, "rho0 g (H - y)")
-    for k, r in enumerate(runs):
+    for r in runs:
         prof = r.series("pressure_profile")
-        ax.plot(prof["p_mid"], prof["y_over_H"], "-", color=figures.SIM_COLOURS[0],
-                label=f"sph2d mid-tank ({r.resolution_text})", **{k2: v for k2, v in figures.RESOLUTION_STYLE[r.resolution].items() if k2 == "lw"})
-        ax.plot(prof["p_wall"], prof["y_over_H"], "-", color=figures.SIM_COLOURS[1],
-                label=f"sph2d side wall ({r.resolution_text})", **{k2: v for k2, v in figures.RESOLUTION_STYLE[r.resolution].items() if k2 == "lw"})
+        lw = figures.RESOLUTION_STYLE[r.resolution]["lw"]
+        ax.plot(prof["p_mid"], prof["y_over_H"], "-", lw=lw, color=figures.SIM_COLOURS[0],
+                label=f"sph2d mid-tank ({r.resolution_text})")
+        ax.plot(prof["p_wall"], prof["y_over_H"], "-", lw=lw, color=figures.SIM_COLOURS[1],
+                label=f"sph2d side wall ({r.resolution_text})")
     out.append((figures.save(fig, f"{outdir}/hydrostatic_pressure.png"),
                 "Pressure profile p/(rho0 g H) against y/H, mid-tank and on the side wall, time-averaged "
                 "over the end of the run; analytic dashed."))

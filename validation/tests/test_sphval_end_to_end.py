@@ -1,0 +1,158 @@
+"""End to end at the coarse resolution: every case of the suite runs, its metrics pass, its report renders.
+
+The nightly run (--runslow) adds the default resolution, that `make report` publishes.
+"""
+
+import html.parser
+import pathlib
+
+import pandas as pd
+import pytest
+
+from sphval import metrics, report, run as runmod, suite
+
+# Metrics that fail for a reason the report states and docs/validation.md ("Known failures")
+# explains, by resolution: they are tested by a strict xfail, so that the day they pass the
+# list must shrink; nothing may be added to it to hide a regression.
+# (case, quantity prefix, metric)
+KNOWN_FAILURES = {
+    "coarse": {("dam_break_wall", "P1 pressure", "nrmse"), ("dam_break_wall", "P1 pressure", "max_error")},
+    "default": {("dam_break_wall", "P1 pressure", "nrmse"), ("dam_break_wall", "P1 pressure", "max_error"),
+                ("dam_break_wall", "P1 pressure", "first peak, (sim - exp) / exp"),
+                ("dam_break_wall", "P1 pressure", "first peak time, sim - exp"),
+                ("dam_break_wall", "H1 height", "nrmse"), ("dam_break", "front Z(T), n2=1", "max_error")},
+}
+
+
+def _known(row) -> bool:
+    return any(row["case"] == c and str(row["quantity"]).startswith(q) and row["metric"] == m
+               for c, q, m in KNOWN_FAILURES.get(row["resolution"], ()))
+
+
+def _suite_runs(root: pathlib.Path, resolution: str):
+    runs = []
+    for case, _, sets in suite.entries():
+        d = root / case / (resolution + ("-" + "_".join(f"{k}{v}" for k, v in sets.items()) if sets else ""))
+        runs.append(runmod.execute(case, resolution, sets, threads=2, out_dir=d, progress=False))
+    return runs
+
+
+@pytest.fixture(scope="session")
+def coarse_runs(tmp_path_factory):
+    return _suite_runs(tmp_path_factory.mktemp("runs"), "coarse")
+
+
+def _table(runs):
+    df = pd.concat([r.metrics for r in runs], ignore_index=True)
+    return df[metrics.COLUMNS + ["sim", "ref"]].to_string()
+
+
+def test_every_case_completes_at_coarse_resolution(coarse_runs):
+    assert {r.case for r in coarse_runs} == {"hydrostatic", "dam_break", "dam_break_wall"}
+    assert len(coarse_runs) == 4  # dam_break: n2 = 2 and n2 = 1
+    for r in coarse_runs:  # (their cost is measured by `make report`'s provenance, not timed here)
+        assert r.status == "completed", (r.case, r.message)
+        assert r.provenance["steps"] > 1000 and r.provenance["frames"] >= 5, r.case
+
+
+def test_coarse_metrics_pass(coarse_runs):
+    df = pd.concat([r.metrics for r in coarse_runs], ignore_index=True)
+    assert len(df) >= 30
+    bad = df[~df["passed"].astype(bool) & ~df.apply(_known, axis=1)]
+    assert bad.empty, "failing metrics:\n" + _table(coarse_runs)
+    # the known failures are still measured (a value, not NaN): they are reported, not skipped
+    known = df[df.apply(_known, axis=1)]
+    assert len(known) >= 2 and known["value"].notna().all()
+
+
+@pytest.mark.xfail(strict=True, reason="P1 wall pressure is 40-70% low after the first impact with dynamic "
+                   "boundary particles: docs/validation.md, Known failures")
+def test_known_failures_pass_at_coarse_resolution(coarse_runs):
+    df = pd.concat([r.metrics for r in coarse_runs], ignore_index=True)
+    known = df[df.apply(_known, axis=1)]
+    assert known["passed"].astype(bool).all(), _table(coarse_runs)
+
+
+class _Page(html.parser.HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.srcs, self.hrefs, self.tables, self._cell, self._row, self._table = [], [], [], None, None, None
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag == "img":
+            self.srcs.append(a.get("src", ""))
+        if tag in ("a", "link", "script"):
+            self.hrefs.append(a.get("href") or a.get("src") or "")
+        if tag == "table":
+            self._table = []
+        if tag == "tr":
+            self._row = []
+        if tag in ("td", "th"):
+            self._cell = ""
+
+    def handle_data(self, data):
+        if self._cell is not None:
+            self._cell += data
+
+    def handle_endtag(self, tag):
+        if tag in ("td", "th") and self._row is not None:
+            self._row.append(self._cell.strip())
+            self._cell = None
+        if tag == "tr" and self._table is not None:
+            self._table.append(self._row)
+        if tag == "table":
+            self.tables.append(self._table)
+            self._table = None
+
+
+def test_report_renders_offline_and_matches_metrics_csv(coarse_runs, tmp_path):
+    index = pathlib.Path(report.write([r.dir for r in coarse_runs], tmp_path / "report"))
+    assert index.is_file()
+    page = _Page()
+    page.feed(index.read_text())
+    assert len(page.srcs) >= 10
+    for src in page.srcs + page.hrefs:
+        assert not src.startswith(("http:", "https:", "//", "/")), src  # relative: opens offline
+        if src and not src.startswith("#"):
+            assert (index.parent / src).is_file(), src
+    csv = pd.read_csv(index.parent / "metrics.csv")
+    assert list(csv.columns) == metrics.COLUMNS
+    assert len(csv) == sum(len(r.metrics) for r in coarse_runs)
+    # the summary table (the first with a `passed` column) is metrics.csv, row for row
+    summary = next(t for t in page.tables if t and "passed" in t[0])
+    head = summary[0]
+    body = summary[1:]
+    assert len(body) == len(csv)
+    for cells, (_, row) in zip(body, csv.iterrows()):
+        got = dict(zip(head, cells))
+        assert got["case"] == row["case"] and got["metric"] == row["metric"] and got["quantity"] == row["quantity"]
+        assert got["passed"] == ("pass" if row["passed"] else "FAIL")
+        assert float(got["value"]) == pytest.approx(row["value"], rel=1e-3, abs=1e-12)
+    text = index.read_text()
+    for words in ("Convergence", "Provenance", "particles", "wall time", "git", "wendland 1.0.0"):
+        assert words in text, words
+
+
+@pytest.fixture(scope="session")
+def default_runs(tmp_path_factory):
+    return _suite_runs(tmp_path_factory.mktemp("default"), "default")
+
+
+@pytest.mark.slow
+def test_default_resolution_suite_passes(default_runs):
+    """What `make report` publishes (nightly: about ten minutes on two cores)."""
+    for r in default_runs:
+        assert r.status == "completed", (r.case, r.message)
+    df = pd.concat([r.metrics for r in default_runs], ignore_index=True)
+    bad = df[~df["passed"].astype(bool) & ~df.apply(_known, axis=1)]
+    assert bad.empty, "failing metrics:\n" + _table(default_runs)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="docs/validation.md, Known failures: P1 after the impact and the impact "
+                   "spike, H1 after t sqrt(g/H) = 6.5, the n2 = 1 front at late times")
+def test_known_failures_pass_at_default_resolution(default_runs):
+    df = pd.concat([r.metrics for r in default_runs], ignore_index=True)
+    known = df[df.apply(_known, axis=1)]
+    assert known["passed"].astype(bool).all(), _table(default_runs)
