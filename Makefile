@@ -32,7 +32,9 @@ endif
 
 CC ?= cc
 WARN := -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes -Werror=implicit-function-declaration
-CFLAGS_ALL := -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE $(OPT) $(WARN) -fPIC -fopenmp $(SANFLAGS) $(CFLAGS)
+# -fno-math-errno: nothing reads errno after a math call, and sqrt then compiles to one instruction
+CFLAGS_ALL := -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE $(OPT) $(WARN) -fPIC -fopenmp -fno-math-errno \
+  $(SANFLAGS) $(CFLAGS)
 LDFLAGS_ALL := -fopenmp $(SANFLAGS) $(LDFLAGS)
 
 # HDF5 and GSL come from Debian's packages (pkg-config for HDF5's serial flavour).
@@ -149,7 +151,8 @@ $(BUILD)/tests/%: core/tests/%.c core/tests/testutil.h $(LIB) $(HEADERS)
 	  -L$(BUILD)/lib -lsph2d -Wl,-rpath,'$$ORIGIN/../lib' $(LDFLAGS_ALL) $(CMOCKA_LIBS) $(HDF5_LIBS) -ldl -lm
 
 # Sanitized runs: leaks of the dlopen'ed objects are reported by LSan where ptrace works.
-TEST_ENV := SPH2D_BUILD=$(abspath $(BUILD)) SPH2D_PLUGIN_PATH= OMP_NUM_THREADS=2 \
+# Sleeping OpenMP waits: spinning threads collapse when another job shares the two cores.
+TEST_ENV := SPH2D_BUILD=$(abspath $(BUILD)) SPH2D_PLUGIN_PATH= OMP_NUM_THREADS=2 OMP_WAIT_POLICY=passive \
   ASAN_OPTIONS=detect_leaks=0:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1
 
 test: $(DEPS_STAMP)

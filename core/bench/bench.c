@@ -136,22 +136,32 @@ int main(int argc, char **argv)
 {
     const char *plugin_dir = NULL, *csv = NULL;
     double work = 2e7; /* particle-steps per configuration (~10 s at the target rate) */
-    int quick = 0;
+    int quick = 0, only_threads = 0;
+    double only_dx = 0.0;
+    const char *only_integrator = NULL;
     static const struct option opts[] = {{"plugin-path", required_argument, 0, 'P'},
+                                         {"dx", required_argument, 0, 'd'},
+                                         {"integrator", required_argument, 0, 'i'},
+                                         {"threads", required_argument, 0, 't'},
                                          {"csv", required_argument, 0, 'c'},
                                          {"work", required_argument, 0, 'w'},
                                          {"quick", no_argument, 0, 'q'},
                                          {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
     int o;
-    while ((o = getopt_long(argc, argv, "P:c:w:qh", opts, NULL)) != -1) {
+    while ((o = getopt_long(argc, argv, "P:c:w:qhd:i:t:", opts, NULL)) != -1) {
         switch (o) {
+        case 'd': only_dx = atof(optarg); break;
+        case 'i': only_integrator = optarg; break;
+        case 't': only_threads = atoi(optarg); break;
         case 'P': plugin_dir = optarg; break;
         case 'c': csv = optarg; break;
         case 'w': work = atof(optarg); break;
         case 'q': quick = 1; break;
         case 'h':
-            printf("usage: sph2d-bench [--plugin-path DIR] [--csv FILE] [--work PARTICLE_STEPS] [--quick]\n");
+            printf("usage: sph2d-bench [--plugin-path DIR] [--csv FILE] [--work PARTICLE_STEPS] [--quick]\n"
+                   "                   [--dx DX] [--integrator verlet|symplectic] [--threads N]\n"
+                   "  --dx, --integrator, --threads: only the configurations that match (profiling)\n");
             return 0;
         default: return 2;
         }
@@ -181,7 +191,13 @@ int main(int argc, char **argv)
     double ns_small = 0, ns_large = 0;
     int failed = 0;
     for (size_t k = 0; k < nc; k++) {
+        const char *iname = configs[k].integrator == SPH2D_INTEGRATOR_VERLET ? "verlet" : "symplectic";
+        if ((only_dx > 0.0 && fabs(configs[k].dx - only_dx) > 1e-12) ||
+            (only_integrator && strcmp(only_integrator, iname) != 0))
+            continue;
         for (int threads = 1; threads <= 2; threads++) {
+            if (only_threads > 0 && threads != only_threads)
+                continue;
             /* the particle count grows as 1/dx^2: scale the steps to the same work */
             double n_est = 2.0 / (configs[k].dx * configs[k].dx) + 10.0 / configs[k].dx;
             long steps = (long)fmax(20.0, work / n_est);
@@ -197,7 +213,6 @@ int main(int argc, char **argv)
             double peak_mib = r.rss_peak_kib / 1024.0;
             double bpp = (r.rss_peak_kib - r.rss_start_kib) * 1024.0 / (double)r.particles;
             double target = 20.0 + 250.0 * (double)r.particles / (1024.0 * 1024.0);
-            const char *iname = configs[k].integrator == SPH2D_INTEGRATOR_VERLET ? "verlet" : "symplectic";
             printf("%7.4f %-10s %3d %8zu %6ld %8.2f %12.3e %8.1f %9.1f %8.0f %10.1f%s\n",
                    configs[k].dx, iname, threads, r.particles, r.steps, r.wall_s, ps, ns, peak_mib,
                    bpp, target, peak_mib <= target ? "" : "  (over)");

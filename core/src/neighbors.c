@@ -11,9 +11,9 @@ int sph2d_grid_init(sph2d_grid *g, double xmin, double xmax, double ymin, double
     memset(g, 0, sizeof *g);
     g->x0 = xmin;
     g->y0 = ymin;
-    /* a hair wider than the support: two particles closer than the support are then in
-     * adjacent cells even when rounding moves each across a cell line */
-    g->cell = support * (1.0 + 1e-9);
+    /* support / SPH2D_GRID_REACH and a hair more: two particles closer than the support are
+     * then at most REACH cells apart even when rounding moves each across a cell line */
+    g->cell = support / SPH2D_GRID_REACH * (1.0 + 1e-9);
     g->inv_cell = 1.0 / g->cell;
     double nx = ceil((xmax - xmin) / g->cell), ny = ceil((ymax - ymin) / g->cell);
     if (nx < 1)

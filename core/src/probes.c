@@ -15,7 +15,7 @@ static int moments(const sph2d_sim *s, double x, double y, double m[6], double q
         m[i] = 0.0;
     q[0] = q[1] = q[2] = 0.0;
     int count = 0;
-    int32_t lo[3], hi[3];
+    int32_t lo[SPH2D_GRID_ROWS], hi[SPH2D_GRID_ROWS];
     int nr = sph2d_grid_near(g, x, y, lo, hi);
     for (int r = 0; r < nr; r++) {
         for (int32_t k = lo[r]; k < hi[r]; k++) {

@@ -127,6 +127,7 @@ void sph2d_sim_free(sph2d_sim *s)
     free(s->scratch);
     free(s->pr);
     free(s->vol);
+    free(s->ks);
     for (size_t m = 0; m < s->n_motions; m++) {
         sph2d_motion *mo = &s->motions[m];
         free(mo->t), free(mo->vx), free(mo->vy), free(mo->omega);
@@ -210,7 +211,8 @@ int sph2d_sim_create(const sph2d_case *c, sph2d_registry *r, sph2d_sim **out, sp
     s->scratch = malloc(n * sizeof(double));
     s->pr = malloc(n * sizeof(double));
     s->vol = malloc(n * sizeof(double));
-    if (sph2d_particles_alloc(&s->pa, n) != SPH2D_OK || !s->scratch || !s->pr || !s->vol) {
+    s->ks = malloc(n ? n : 1);
+    if (sph2d_particles_alloc(&s->pa, n) != SPH2D_OK || !s->scratch || !s->pr || !s->vol || !s->ks) {
         rc = sph2d_error_set(err, SPH2D_ERR_NOMEM, "out of memory for %zu particles", n);
         goto fail;
     }

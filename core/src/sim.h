@@ -57,9 +57,9 @@ void sph2d_particles_free(sph2d_particles *pa);
 /* Applies new[k] = old[order[k]] to every array; `scratch` holds n doubles. */
 void sph2d_particles_permute(sph2d_particles *pa, const int32_t *order, double *scratch);
 
-/* Cell-linked list: a grid of square cells of side >= the kernel support over the domain.
+/* Cell-linked list: a grid of square cells of side support / SPH2D_GRID_REACH over the domain.
  * After a build, the particles of cell k are order[cell_start[k] .. cell_start[k+1]), and
- * the cells of one row are consecutive, so a 3-cell row segment is one index range. */
+ * the cells of one row are consecutive, so a row segment of the stencil is one index range. */
 typedef struct sph2d_grid {
     double x0, y0;    /* lower-left corner [m] */
     double cell;      /* cell side [m] */
@@ -85,15 +85,23 @@ static inline void sph2d_grid_cell(const sph2d_grid *g, double x, double y, int 
     *cx = i < 0 ? 0 : i >= g->ncx ? g->ncx - 1 : i;
     *cy = j < 0 ? 0 : j >= g->ncy ? g->ncy - 1 : j;
 }
-/* The sorted-index ranges [lo[r], hi[r]) of the 3x3 cells around (x, y): one per row of
- * cells inside the grid, as the cells of a row are consecutive.  Returns the count (<= 3). */
-static inline int sph2d_grid_near(const sph2d_grid *g, double x, double y, int32_t lo[3],
-                                  int32_t hi[3])
+/* Cells are half the kernel support (a hair more), so a pair closer than the support is at
+ * most SPH2D_GRID_REACH cells apart in x and in y: the 5x5 stencil covers (5/2)^2 = 6.25
+ * support^2 against 9 for support-sized cells, about 30% fewer candidates to test. */
+#define SPH2D_GRID_REACH 2
+#define SPH2D_GRID_ROWS (2 * SPH2D_GRID_REACH + 1)
+/* The sorted-index ranges [lo[r], hi[r]) of the stencil's cells around (x, y): one per row
+ * of cells inside the grid, as the cells of a row are consecutive.  Returns the count
+ * (<= SPH2D_GRID_ROWS). */
+static inline int sph2d_grid_near(const sph2d_grid *g, double x, double y,
+                                  int32_t lo[SPH2D_GRID_ROWS], int32_t hi[SPH2D_GRID_ROWS])
 {
     int cx, cy, nr = 0;
     sph2d_grid_cell(g, x, y, &cx, &cy);
-    int a = cx > 0 ? cx - 1 : 0, b = cx + 1 < g->ncx ? cx + 1 : g->ncx - 1;
-    for (int row = cy - 1; row <= cy + 1; row++) {
+    int a = cx - SPH2D_GRID_REACH, b = cx + SPH2D_GRID_REACH;
+    a = a < 0 ? 0 : a;
+    b = b >= g->ncx ? g->ncx - 1 : b;
+    for (int row = cy - SPH2D_GRID_REACH; row <= cy + SPH2D_GRID_REACH; row++) {
         if (row < 0 || row >= g->ncy)
             continue;
         lo[nr] = g->start[row * g->ncx + a];
@@ -137,6 +145,7 @@ struct sph2d_sim {
     sph2d_probes probes;     /* copied from the case (owned) */
     int n_fluid;
     double *pr, *vol;        /* per particle: p / rho^sigma and m / rho, each evaluation */
+    uint8_t *ks;             /* kinds in the grid's sorted order, each evaluation */
     /* reductions of the last force evaluation */
     double amax, cmax, vmax, mumax;
 };

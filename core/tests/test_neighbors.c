@@ -19,7 +19,7 @@ static void grid_counts(const sph2d_grid *g, size_t n, const double *x, const do
     for (size_t a = 0; a < n; a++) {
         count[a] = 0;
         sumd[a] = 0.0;
-        int32_t lo[3], hi[3];
+        int32_t lo[SPH2D_GRID_ROWS], hi[SPH2D_GRID_ROWS];
         int nr = sph2d_grid_near(g, x[a], y[a], lo, hi);
         for (int r = 0; r < nr; r++) {
             for (int32_t k = lo[r]; k < hi[r]; k++) {
@@ -106,6 +106,8 @@ static void test_cell_edges(void **st)
     for (int k = 0; k < 200; k++) /* pairs at exactly the support distance */
         x[n] = 0.3, y[n] = 0.3 + cell * (k % 2), n++;
     check_against_brute_force(n, x, y, 0.0, 1.0, 0.0, 1.0, cell);
+    /* support twice the spacing: the grid's half-support cells fall on the lattice lines */
+    check_against_brute_force(n, x, y, 0.0, 1.0, 0.0, 1.0, 2.0 * cell);
     /* a domain that is not a multiple of the cell */
     check_against_brute_force(n, x, y, 0.0, 1.03, 0.0, 1.07, cell);
     free(x), free(y);
