@@ -57,6 +57,10 @@ static const sph2d_core_param table[] = {
     ROW("boundary_rho_min_factor", DBL, MIN | MAX, 1.0, NULL, 0, 1, "1",
         "boundary density kept >= factor * rho0 (no suction by walls), 0 off",
         boundary_rho_min_factor, NULL),
+    ROW("boundary_model", STR, 0, 0, "dynamic", 0, 0, "",
+        "wall model: dynamic boundary particles (SPHYSICS), or Adami, Hu & Adams 2012 "
+        "(wall pressure extrapolated from the fluid)",
+        boundary_model, "dynamic|adami"),
 };
 
 const sph2d_core_param *sph2d_core_params(size_t *n)

@@ -70,6 +70,7 @@ static void make_case(sph2d_case *c)
     p->output_interval = 0.1;
     p->probe_interval = 0.01;
     p->integrator = SPH2D_INTEGRATOR_VERLET;
+    p->boundary_model = SPH2D_BOUNDARY_MODEL_ADAMI;
     p->sigma = 1;
     p->shepard_every = 30;
     p->delta_sph = 0.1;
@@ -579,6 +580,7 @@ static void test_round_trip(void **state)
     /* the schema's units attributes are there */
     assert_file_attr(path, "/particles/rho", "units", "kg m-3");
     assert_file_attr(path, "/parameters", "integrator", "verlet");
+    assert_file_attr(path, "/parameters", "boundary_model", "adami");
 }
 
 /* A minimal case: no title, motions, probes, contact; defaults everywhere possible. */
@@ -619,6 +621,7 @@ static void test_minimal_case(void **state)
     assert_int_equal(b.motion[0], -1);
     assert_true(b.params.cfl == 0.2 && b.params.gravity_y == -9.81 && b.params.t_end == 2.0);
     assert_int_equal(b.params.integrator, SPH2D_INTEGRATOR_SYMPLECTIC);
+    assert_int_equal(b.params.boundary_model, SPH2D_BOUNDARY_MODEL_DYNAMIC);
     assert_int_equal(b.params.sigma, 2);
     sph2d_case_free(&b);
 }
@@ -745,6 +748,12 @@ static const bad_input bad_inputs[] = {
      "symplectic/verlet", .file = {ATTR_STR("/parameters", "integrator", "leapfrog")}},
     {"bad_integrator", "bad_integrator_type.h5", INPUT, "/parameters/integrator has type integer",
      "a string", .file = {ATTR("/parameters", "integrator", T_I64, 1)}},
+    {"bad_boundary_model", "bad_boundary_model.h5", INPUT,
+     "/parameters/boundary_model = \"adamy\"", "dynamic/adami",
+     .file = {ATTR_STR("/parameters", "boundary_model", "adamy")}},
+    {"bad_boundary_model", "bad_boundary_model_type.h5", INPUT,
+     "/parameters/boundary_model has type integer", "a string",
+     .file = {ATTR("/parameters", "boundary_model", T_I64, 1)}},
     {"format_version", "version2.h5", INPUT, "/format_version = 2", "format version 1",
      .file = {ATTR("/", "format_version", T_I64, 2)}},
     {"format_version", "version_missing.h5", INPUT, "missing attribute /format_version", NULL,
@@ -846,6 +855,11 @@ static void test_check_in_memory(void **state)
     assert_non_null(strstr(e.message, "case: /parameters"));
     assert_non_null(strstr(e.message, "integrator"));
     c.params.integrator = 0;
+    sph2d_error_clear(&e);
+    c.params.boundary_model = 2;
+    assert_int_equal(sph2d_case_check(&c, NULL, &e), SPH2D_ERR_INPUT);
+    assert_non_null(strstr(e.message, "boundary_model"));
+    c.params.boundary_model = 0;
     sph2d_error_clear(&e);
     c.motions[0].n = 0;
     assert_int_equal(sph2d_case_check(&c, "mem", &e), SPH2D_ERR_INPUT);
@@ -1379,6 +1393,7 @@ int main(void)
         BAD(wrong_type_parameters),
         BAD(parameter_bounds),
         BAD(bad_integrator),
+        BAD(bad_boundary_model),
         BAD(format_version),
         BAD(plugins),
         BAD(empty_plugin_id),

@@ -82,8 +82,9 @@ int sph2d_param_check_value(const sph2d_param_spec *spec, double v, const char *
 /* Particle kinds (the /particles/kind array). */
 enum {
     SPH2D_FLUID = 0,   /* fluid particle: continuity, momentum, EOS */
-    SPH2D_BOUNDARY = 1 /* dynamic boundary particle (SPHYSICS): continuity and EOS, motion
-                          imposed (fixed, or by /motions when /particles/motion >= 0) */
+    SPH2D_BOUNDARY = 1 /* boundary particle, motion imposed (fixed, or by /motions when
+                          /particles/motion >= 0): continuity and EOS (dynamic boundary,
+                          SPHYSICS), or pressure from the fluid (boundary_model adami) */
 };
 #define SPH2D_N_KINDS 2
 
@@ -91,6 +92,10 @@ enum { SPH2D_INTEGRATOR_SYMPLECTIC = 0, SPH2D_INTEGRATOR_VERLET = 1 };
 /* delta-SPH: Molteni & Colagrossi (2009), or with the hydrostatic density difference taken
  * out of the diffused field (Fourtakas et al. 2019), which keeps a resting tank at rest. */
 enum { SPH2D_DELTA_MOLTENI = 0, SPH2D_DELTA_FOURTAKAS = 1 };
+/* Wall boundary model: SPHYSICS dynamic boundary particles (continuity and EOS on the wall
+ * particles), or Adami, Hu & Adams (2012) (wall pressure extrapolated from the fluid, eq. 27,
+ * wall density from it through the EOS inverse, eq. 28). */
+enum { SPH2D_BOUNDARY_MODEL_DYNAMIC = 0, SPH2D_BOUNDARY_MODEL_ADAMI = 1 };
 
 /* The core parameters: the attributes of /parameters (docs/case-format.md).  Each field
  * has a row in sph2d_core_params() giving its name, type, unit, default and bounds. */
@@ -115,6 +120,7 @@ typedef struct sph2d_params {
     int64_t hydrostatic_init;     /* 1: initial density from the hydrostatic pressure */
     double hydrostatic_surface_y; /* free-surface height for hydrostatic_init [m] */
     double boundary_rho_min_factor; /* boundary density kept >= factor * rho0, 0 = off [1] */
+    int64_t boundary_model;       /* SPH2D_BOUNDARY_MODEL_* (the attribute is a string) */
 } sph2d_params;
 
 /* A row of the core parameter table: the spec and where the value lives. */
