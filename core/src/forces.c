@@ -134,6 +134,11 @@ int sph2d_forces_compute(sph2d_sim *s, sph2d_error *err)
     rc = sph2d_eos_update(s, err);
     if (rc != SPH2D_OK)
         return rc;
+    /* Adami et al. (2012): the walls' p, rho and c from the fluid, replacing the EOS values
+     * of their own (then unused) densities; the wall particles have no continuity equation */
+    const int adami = s->prm.boundary_model == SPH2D_BOUNDARY_MODEL_ADAMI;
+    if (adami && (rc = sph2d_boundary_adami(s, err)) != SPH2D_OK)
+        return rc;
     const int sig = (int)s->prm.sigma;
 #pragma omp parallel for schedule(static)
     for (size_t k = 0; k < n; k++) {
@@ -234,7 +239,7 @@ int sph2d_forces_compute(sph2d_sim *s, sph2d_error *err)
                 double mu = h * fabs(vdotx) * inv;
                 mu_a = mu > mu_a ? mu : mu_a;
             }
-            pa->drho[a] = drho;
+            pa->drho[a] = fluid_a || !adami ? drho : 0.0;
             pa->mumax[a] = mu_a;
             if (fluid_a) {
                 ax += gx;

@@ -39,8 +39,46 @@ static double sample(const double *ts, const double *v, size_t n, double t)
     return v[n - 1];
 }
 
+/* The time derivative of the piecewise-linear series v at t: the slope of the segment
+ * [ts[k-1], ts[k]) holding t (taken from the right at a sample time, so that a ramp from
+ * rest at t = ts[0] accelerates from its start); 0 outside [ts[0], ts[n-1]), where the
+ * series is held constant. */
+static double slope(const double *ts, const double *v, size_t n, double t)
+{
+    if (v == NULL || n < 2 || t < ts[0])
+        return 0.0;
+    for (size_t k = 1; k < n; k++)
+        if (t < ts[k])
+            return (v[k] - v[k - 1]) / (ts[k] - ts[k - 1]);
+    return 0.0;
+}
+
+void sph2d_motion_kinematics(const sph2d_motion *mo, double t, sph2d_motion_kin *kin)
+{
+    kin->cx = mo->cx + integral(mo->t, mo->vx, mo->n, t);
+    kin->cy = mo->cy + integral(mo->t, mo->vy, mo->n, t);
+    kin->ax = slope(mo->t, mo->vx, mo->n, t);
+    kin->ay = slope(mo->t, mo->vy, mo->n, t);
+    kin->omega = sample(mo->t, mo->omega, mo->n, t);
+    kin->alpha = slope(mo->t, mo->omega, mo->n, t);
+}
+
+void sph2d_motion_accel(const sph2d_sim *s, size_t k, double t, double *ax, double *ay)
+{
+    const sph2d_particles *pa = &s->pa;
+    int32_t m = pa->motion[k];
+    if (m < 0 || (size_t)m >= s->n_motions) {
+        *ax = *ay = 0.0;
+        return;
+    }
+    sph2d_motion_kin kin;
+    sph2d_motion_kinematics(&s->motions[m], t, &kin);
+    sph2d_motion_kin_accel(&kin, pa->x[k], pa->y[k], ax, ay);
+}
+
 void sph2d_motion_apply(sph2d_sim *s, double t)
 {
+    s->motion_t = t;
     if (s->n_motions == 0)
         return;
     sph2d_particles *pa = &s->pa;

@@ -128,6 +128,7 @@ struct sph2d_sim {
     sph2d_rheology_caps caps;
     double rho0, c0;         /* reference density and sound speed of the EOS */
     double time, dt;
+    double motion_t;         /* the time of the boundary positions/velocities (motion_apply) */
     int64_t step;
     int nthreads;            /* buffers allocated for this many threads */
     sph2d_block_buf *bufs;   /* one per thread */
@@ -150,8 +151,32 @@ void sph2d_shepard_filter(sph2d_sim *s);
 double sph2d_time_step(const sph2d_sim *s);
 /* integrator.c: one step of the chosen integrator. */
 int sph2d_integrate_step(sph2d_sim *s, sph2d_error *err);
-/* motion.c: positions and velocities of moving boundary particles at time t. */
+/* motion.c: positions and velocities of moving boundary particles at time t (and
+ * s->motion_t = t). */
 void sph2d_motion_apply(sph2d_sim *s, double t);
+/* The rigid kinematics of one imposed motion at time t: centre c(t) [m], its acceleration
+ * dv_c/dt [m s^-2], omega [rad s^-1] and domega/dt [rad s^-2] (derivatives of the linearly
+ * interpolated velocity series: piecewise constant, 0 outside the series). */
+typedef struct sph2d_motion_kin {
+    double cx, cy, ax, ay, omega, alpha;
+} sph2d_motion_kin;
+void sph2d_motion_kinematics(const sph2d_motion *mo, double t, sph2d_motion_kin *kin);
+/* The acceleration of the rigid point at (x, y): a = a_c + alpha e_z x q - omega^2 q with
+ * q = x - c(t) (tangential and centripetal terms of v = v_c + omega e_z x q). */
+static inline void sph2d_motion_kin_accel(const sph2d_motion_kin *k, double x, double y,
+                                          double *ax, double *ay)
+{
+    double qx = x - k->cx, qy = y - k->cy, w2 = k->omega * k->omega;
+    *ax = k->ax - k->alpha * qy - w2 * qx;
+    *ay = k->ay + k->alpha * qx - w2 * qy;
+}
+/* The imposed acceleration [m s^-2] of particle k at time t (0 for a fixed particle). */
+void sph2d_motion_accel(const sph2d_sim *s, size_t k, double t, double *ax, double *ay);
+/* boundary_adami.c: the generalized wall boundary of Adami, Hu & Adams (2012): pressure
+ * (eq. 27), density (eq. 28, EOS inverse) and sound speed of every boundary particle from
+ * its fluid neighbours (grid current, fluid p current).  Called by sph2d_forces_compute
+ * when boundary_model is adami, after the EOS update. */
+int sph2d_boundary_adami(sph2d_sim *s, sph2d_error *err);
 /* Checks the state: finite, inside the domain.  SPH2D_ERR_UNSTABLE names the particle. */
 int sph2d_state_check(const sph2d_sim *s, sph2d_error *err);
 /* hydrostatic.c: initial density from the hydrostatic pressure through the EOS inverse. */

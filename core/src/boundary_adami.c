@@ -1,0 +1,122 @@
+/* The generalized wall boundary condition of Adami, Hu & Adams (2012), J. Comput. Phys.
+ * 231:7057-7075: wall particles take the pressure extrapolated from the fluid. */
+#include <math.h>
+#include <stdlib.h>
+
+#include "sim.h"
+
+/* Boundary particles are handed to the EOS in batches of at most this many. */
+#define ADAMI_CHUNK 256
+
+/* For each boundary particle w, over its fluid neighbours f within the kernel support:
+ *
+ *   p_w = [ sum_f p_f W_wf + (g - a_w) . sum_f rho_f (r_w - r_f) W_wf ] / sum_f W_wf   (eq. 27)
+ *
+ * the Shepard-weighted fluid pressure plus the hydrostatic (and inertial, for a wall
+ * accelerating with a_w) pressure difference between f and w; then
+ *
+ *   rho_w = EOS^-1(p_w)                                                               (eq. 28)
+ *
+ * through the EOS plugin's inverse, and c_w = c(rho_w) from its forward call.  p_w is
+ * clamped at 0: a wall does not pull on the fluid (no suction), so water may separate from
+ * it, as it must in free-surface flows (impacts, a receding wave).  A wall particle with no
+ * fluid in its support gets p_w = 0.  Only fluid neighbours count (the wall particles do
+ * not see each other).  Each boundary particle gathers its own sums in the fixed order of
+ * the cell grid and writes only its own p, rho, c, and only fluid values are read, so the
+ * result is the same bitwise whatever the thread count. */
+int sph2d_boundary_adami(sph2d_sim *s, sph2d_error *err)
+{
+    sph2d_particles *pa = &s->pa;
+    const sph2d_grid *g = &s->grid;
+    const size_t n = pa->n;
+    const double sup2 = s->kt.support2, gx = s->prm.gravity_x, gy = s->prm.gravity_y;
+    const double t = s->motion_t;
+
+    /* the rigid kinematics of each imposed motion at the time of the wall's state */
+    sph2d_motion_kin *kin = NULL;
+    if (s->n_motions > 0) {
+        kin = malloc(s->n_motions * sizeof *kin);
+        if (kin == NULL)
+            return sph2d_error_set(err, SPH2D_ERR_NOMEM, "adami boundary: out of memory");
+        for (size_t m = 0; m < s->n_motions; m++)
+            sph2d_motion_kinematics(&s->motions[m], t, &kin[m]);
+    }
+
+    /* eq. 27, written into p of the boundary particles */
+#pragma omp parallel for schedule(static)
+    for (size_t w = 0; w < n; w++) {
+        if (pa->kind[w] != SPH2D_BOUNDARY)
+            continue;
+        const double xw = pa->x[w], yw = pa->y[w];
+        double awx = 0.0, awy = 0.0;
+        int32_t mo = pa->motion[w];
+        if (kin != NULL && mo >= 0 && (size_t)mo < s->n_motions)
+            sph2d_motion_kin_accel(&kin[mo], xw, yw, &awx, &awy);
+        const double bx = gx - awx, by = gy - awy; /* g - a_w */
+        double sw = 0.0, spw = 0.0, srx = 0.0, sry = 0.0;
+        int32_t lo[3], hi[3];
+        int nr = sph2d_grid_near(g, xw, yw, lo, hi);
+        for (int r = 0; r < nr; r++) {
+            for (int32_t k = lo[r]; k < hi[r]; k++) {
+                int32_t f = g->order[k];
+                if (pa->kind[f] != SPH2D_FLUID)
+                    continue;
+                double dx = xw - pa->x[f], dy = yw - pa->y[f]; /* r_w - r_f */
+                double r2 = dx * dx + dy * dy;
+                if (r2 >= sup2)
+                    continue;
+                double wk = sph2d_kt_w(&s->kt, sqrt(r2));
+                sw += wk;
+                spw += pa->p[f] * wk;
+                srx += pa->rho[f] * dx * wk;
+                sry += pa->rho[f] * dy * wk;
+            }
+        }
+        double p = sw > 0.0 ? (spw + bx * srx + by * sry) / sw : 0.0;
+        pa->p[w] = p > 0.0 ? p : 0.0; /* no suction (and NaN-safe: a NaN becomes 0) */
+    }
+    free(kin);
+
+    /* eq. 28 and the sound speed: the boundary particles of each slice of the storage are
+     * packed into one batch for the EOS (the calls are elementwise, hence thread-safe and
+     * independent of the batching) */
+    void *st = sph2d_instance_state(s->eos);
+    const sph2d_eos_plugin *eos = s->eos_d;
+    int status = SPH2D_OK;
+    const char *call = "density (adami wall)";
+#pragma omp parallel for schedule(static)
+    for (size_t c0 = 0; c0 < n; c0 += ADAMI_CHUNK) {
+        size_t c1 = n - c0 < ADAMI_CHUNK ? n : c0 + ADAMI_CHUNK, m = 0;
+        size_t idx[ADAMI_CHUNK];
+        double pb[ADAMI_CHUNK], rb[ADAMI_CHUNK], pq[ADAMI_CHUNK], cb[ADAMI_CHUNK];
+        for (size_t k = c0; k < c1; k++)
+            if (pa->kind[k] == SPH2D_BOUNDARY) {
+                idx[m] = k;
+                pb[m++] = pa->p[k];
+            }
+        if (m == 0)
+            continue;
+        int rc = eos->density(st, m, pb, rb);
+        const char *what = "density (adami wall)";
+        if (rc == SPH2D_OK) {
+            rc = eos->pressure(st, m, rb, pq, cb);
+            what = "pressure (adami wall)";
+        }
+        if (rc != SPH2D_OK) {
+#pragma omp critical(sph2d_adami_fail)
+            if (status == SPH2D_OK) {
+                status = rc;
+                call = what;
+            }
+            continue;
+        }
+        /* p_w stays the extrapolated value; pq (= p(rho_w) up to round-off) is unused */
+        for (size_t i = 0; i < m; i++) {
+            pa->rho[idx[i]] = rb[i];
+            pa->c[idx[i]] = cb[i];
+        }
+    }
+    if (status != SPH2D_OK)
+        return sph2d_instance_fail(s->eos, status, call, err);
+    return SPH2D_OK;
+}

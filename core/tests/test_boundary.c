@@ -1,0 +1,339 @@
+/* Tests of the wall boundary models: the Adami et al. (2012) pre-pass on a static lattice,
+ * the imposed acceleration of moving walls, a resting tank and thread independence. */
+#include <math.h>
+#include <omp.h>
+
+#include "sim.h"
+#include "tank.h"
+#include "testutil.h"
+
+static sph2d_registry *stock(void)
+{
+    sph2d_registry *r = sph2d_registry_create();
+    sph2d_registry_load_dir(r, tu_path("plugins"));
+    assert_int_equal(sph2d_registry_count(r), 6);
+    return r;
+}
+
+static sph2d_sim *start(const sph2d_case *c, sph2d_registry **r)
+{
+    *r = stock();
+    sph2d_sim *s = NULL;
+    sph2d_error err = {0};
+    if (sph2d_sim_create(c, *r, &s, &err) != SPH2D_OK)
+        fail_msg("sim_create: %s", err.message);
+    return s;
+}
+
+static void finish(sph2d_sim *s, sph2d_case *c, sph2d_registry *r)
+{
+    sph2d_sim_free(s);
+    sph2d_case_free(c);
+    sph2d_registry_free(r);
+}
+
+/* One imposed motion of all boundary particles: centre (cx, cy), the velocity series
+ * (t, vx, vy, omega) of n samples. */
+static void set_motion(sph2d_case *c, size_t n, const double *t, const double *vx,
+                       const double *vy, const double *om, double cx, double cy)
+{
+    c->n_motions = 1;
+    c->motions = calloc(1, sizeof *c->motions);
+    sph2d_motion *m = &c->motions[0];
+    m->n = n;
+    m->t = malloc(n * sizeof(double));
+    m->vx = malloc(n * sizeof(double));
+    m->vy = malloc(n * sizeof(double));
+    m->omega = malloc(n * sizeof(double));
+    memcpy(m->t, t, n * sizeof(double));
+    memcpy(m->vx, vx, n * sizeof(double));
+    memcpy(m->vy, vy, n * sizeof(double));
+    memcpy(m->omega, om, n * sizeof(double));
+    m->cx = cx, m->cy = cy;
+    for (size_t k = 0; k < c->n; k++)
+        c->motion[k] = c->kind[k] == SPH2D_BOUNDARY ? 0 : -1;
+}
+
+/* The imposed acceleration of a rigid motion: the slope of the velocity series (taken from
+ * the right at a sample, 0 outside the series) plus the tangential and centripetal terms. */
+static void test_motion_acceleration(void **st)
+{
+    (void)st;
+    sph2d_case c;
+    tank_spec t = {0.1, 1.3, 1.0, 1.0, 0.5, 0.5, 10.0, 1000.0, 9.81, 1, "wendland", 0.02};
+    assert_int_equal(tank_build(&c, &t), 0);
+    const double ts[] = {0.0, 1.0, 3.0}, vx[] = {0.0, 2.0, 2.0}, vy[] = {1.0, 1.0, -3.0};
+    const double om[] = {0.0, 0.5, 1.5};
+    set_motion(&c, 3, ts, vx, vy, om, 0.5, 0.5);
+    sph2d_registry *r = NULL;
+    sph2d_sim *s = start(&c, &r);
+    size_t k = 0;
+    while (s->pa.kind[k] != SPH2D_BOUNDARY)
+        k++;
+    double ax, ay;
+    /* t = 0.5: a_c = (2, 0), omega = 0.25, domega/dt = 0.5 */
+    sph2d_motion_apply(s, 0.5);
+    sph2d_motion_kin kin;
+    sph2d_motion_kinematics(&s->motions[0], 0.5, &kin);
+    assert_true(fabs(kin.ax - 2.0) < 1e-15 && fabs(kin.ay) < 1e-15);
+    assert_true(fabs(kin.omega - 0.25) < 1e-15 && fabs(kin.alpha - 0.5) < 1e-15);
+    assert_true(fabs(kin.cx - (0.5 + 0.25)) < 1e-15 && fabs(kin.cy - 1.0) < 1e-15);
+    sph2d_motion_accel(s, k, 0.5, &ax, &ay);
+    double qx = s->pa.x[k] - kin.cx, qy = s->pa.y[k] - kin.cy;
+    assert_true(fabs(ax - (2.0 - 0.5 * qy - 0.0625 * qx)) < 1e-12);
+    assert_true(fabs(ay - (0.5 * qx - 0.0625 * qy)) < 1e-12);
+    /* cross-check against a central difference of the imposed velocity */
+    const double e = 1e-6;
+    sph2d_motion_apply(s, 0.5 + e);
+    double vxp = s->pa.vx[k], vyp = s->pa.vy[k];
+    sph2d_motion_apply(s, 0.5 - e);
+    double vxm = s->pa.vx[k], vym = s->pa.vy[k];
+    assert_true(fabs((vxp - vxm) / (2 * e) - ax) < 1e-6);
+    assert_true(fabs((vyp - vym) / (2 * e) - ay) < 1e-6);
+    /* at a sample time, the segment to the right: t = 1 -> a_c = (0, -2), alpha = 0.5 */
+    sph2d_motion_kinematics(&s->motions[0], 1.0, &kin);
+    assert_true(kin.ax == 0.0 && kin.ay == -2.0 && kin.alpha == 0.5);
+    /* after the series: constant velocities, only the centripetal term (omega = 1.5) */
+    sph2d_motion_apply(s, 4.0);
+    sph2d_motion_kinematics(&s->motions[0], 4.0, &kin);
+    assert_true(kin.ax == 0.0 && kin.ay == 0.0 && kin.alpha == 0.0 && kin.omega == 1.5);
+    sph2d_motion_accel(s, k, 4.0, &ax, &ay);
+    qx = s->pa.x[k] - kin.cx, qy = s->pa.y[k] - kin.cy;
+    assert_true(fabs(ax + 2.25 * qx) < 1e-12 && fabs(ay + 2.25 * qy) < 1e-12);
+    /* a fixed particle: 0 */
+    size_t f = 0;
+    while (s->pa.kind[f] != SPH2D_FLUID)
+        f++;
+    sph2d_motion_accel(s, f, 0.5, &ax, &ay);
+    assert_true(ax == 0.0 && ay == 0.0);
+    finish(s, &c, r);
+}
+
+/* The pre-pass on a static lattice: a floor of 3 layers of wall particles (y = 0, -dx,
+ * -2dx) under fluid at y = dx, 2dx, ... holding the exact hydrostatic field of the
+ * effective gravity g - a_w, p = rho0 |g - a_w| (H - y); one more wall particle far from
+ * any fluid.  For a wall that accelerates upwards with a, the fluid's field is that of
+ * gravity g + a (an elevator), and eq. 27 extrapolates it. */
+static void lattice_check(double a_up)
+{
+    const double dx = 0.01, H = 0.195, rho0 = 1000.0, g = 9.81, geff = g + a_up;
+    const double W = 0.4;
+    /* 39 x 19 fluid particles at x = dx .. W - dx, y = dx .. 19 dx; the surface H half a
+     * spacing above the top row */
+    tank_spec t = {dx, 1.414, W, 0.3, W - dx, 0.19, 20.0, rho0, g, 3, "wendland", 0.02};
+    sph2d_case c;
+    assert_int_equal(tank_build(&c, &t), 0);
+    /* the lone wall particle: the top of the right wall's inner layer, far above the water */
+    size_t lone = 0;
+    for (size_t k = 0; k < c.n; k++)
+        if (c.kind[k] == SPH2D_BOUNDARY && fabs(c.x[k] - W) < 1e-12 && c.y[k] > c.y[lone])
+            lone = k;
+    assert_true(fabs(c.x[lone] - W) < 1e-12 && c.y[lone] > H + 0.05);
+    c.params.boundary_model = SPH2D_BOUNDARY_MODEL_ADAMI;
+    if (a_up != 0.0) {
+        const double ts[] = {0.0, 1.0}, z[] = {0.0, 0.0}, vy[] = {0.0, a_up};
+        set_motion(&c, 2, ts, z, vy, z, 0.5 * W, 0.0);
+    }
+    sph2d_registry *r = NULL;
+    sph2d_sim *s = start(&c, &r);
+    sph2d_particles *pa = &s->pa;
+    /* the fluid's exact field, its density through the EOS inverse */
+    void *est = sph2d_instance_state(s->eos);
+    for (size_t k = 0; k < pa->n; k++) {
+        if (pa->kind[k] == SPH2D_FLUID) {
+            pa->p[k] = rho0 * geff * (H - pa->y[k]);
+            assert_int_equal(s->eos_d->density(est, 1, &pa->p[k], &pa->rho[k]), SPH2D_OK);
+        } else {
+            pa->p[k] = pa->rho[k] = pa->c[k] = -1.0; /* must all be overwritten */
+        }
+    }
+    sph2d_grid_build(&s->grid, pa->n, pa->x, pa->y);
+    sph2d_error err = {0};
+    assert_int_equal(sph2d_boundary_adami(s, &err), SPH2D_OK);
+    const double tol = 0.01 * rho0 * geff * H, sup = s->kt.support;
+    double worst = 0.0;
+    int checked = 0;
+    for (size_t k = 0; k < pa->n; k++) {
+        if (pa->kind[k] != SPH2D_BOUNDARY)
+            continue;
+        /* every wall particle gets a density from its pressure and a sound speed */
+        double rho_w, c_w;
+        assert_int_equal(s->eos_d->density(est, 1, &pa->p[k], &rho_w), SPH2D_OK);
+        assert_true(pa->rho[k] == rho_w);
+        assert_int_equal(s->eos_d->pressure(est, 1, &rho_w, &(double){0}, &c_w), SPH2D_OK);
+        assert_true(pa->c[k] == c_w);
+        double x = pa->x[k], y = pa->y[k];
+        if (y < 0.5 * dx && y > dx - sup && x >= dx + sup && x <= W - dx - sup) { /* floor particles under full fluid */
+            double want = rho0 * geff * (H - y), d = fabs(pa->p[k] - want);
+            worst = d > worst ? d : worst;
+            if (d > tol)
+                fail_msg("a = %g: wall particle at (%g, %g): p_w = %.6g Pa, want %.6g", a_up, x,
+                         y, pa->p[k], want);
+            checked++;
+        } else if (y < dx - sup || pa->id[k] == (int32_t)lone) {
+            /* the third layer (3 dx below the fluid) and the lone particle see no fluid */
+            if (pa->p[k] != 0.0)
+                fail_msg("wall particle at (%g, %g) without fluid: p_w = %g", x, y, pa->p[k]);
+            assert_true(pa->rho[k] == rho0); /* Tait, P0 = 0: rho(0) = rho0 */
+        }
+    }
+    print_message("adami lattice, a_w = %g m/s2: %d covered wall particles, max |p_w - p_exact| = "
+                  "%.3g Pa (%.2g%% of rho0 |g - a_w| H)\n",
+                  a_up, checked, worst, 100 * worst / (rho0 * geff * H));
+    assert_true(checked >= 2 * 30);
+    finish(s, &c, r);
+}
+
+static void test_adami_static_lattice(void **st)
+{
+    (void)st;
+    lattice_check(0.0);
+}
+
+static void test_adami_accelerating_floor(void **st)
+{
+    (void)st;
+    lattice_check(4.0);
+}
+
+/* The resting tank of test_physics.c (5,000 particles, 0.25 m deep, 3 wall layers) under
+ * boundary_model = adami: after 1 s at rest and hydrostatic at the bottom, probed the same
+ * way (the fluid's floor, half a spacing above the first wall layer, is where the Adami wall
+ * puts the wall face). */
+static void test_hydrostatic_tank_adami(void **st)
+{
+    (void)st;
+    const double H = 0.25, g = 9.81, dx = 0.01, W = 2.0;
+    tank_spec t = {dx, 1.414, W, 0.35, W - dx, H, 10.0 * sqrt(g * H), 1000.0, g, 3, "wendland", 0.02};
+    sph2d_case c;
+    assert_int_equal(tank_build(&c, &t), 0);
+    const double surface = (floor(H / dx + 1e-9) + 0.5) * dx;
+    c.params.hydrostatic_init = 1;
+    c.params.hydrostatic_surface_y = surface;
+    c.params.delta_sph = 0.1;
+    c.params.delta_sph_variant = SPH2D_DELTA_FOURTAKAS;
+    c.params.integrator = SPH2D_INTEGRATOR_VERLET;
+    c.params.boundary_model = SPH2D_BOUNDARY_MODEL_ADAMI;
+    c.probes.n_pressure = 1;
+    c.probes.px = malloc(sizeof(double));
+    c.probes.py = malloc(sizeof(double));
+    c.probes.pname = calloc(1, sizeof(char *));
+    c.probes.px[0] = 0.5 * W, c.probes.py[0] = 0.5 * dx;
+    c.probes.pname[0] = strdup("bottom");
+    sph2d_registry *r = NULL;
+    sph2d_sim *s = start(&c, &r);
+    sph2d_error err = {0};
+    while (sph2d_sim_time(s) < 1.0)
+        if (sph2d_sim_step(s, &err) != SPH2D_OK)
+            fail_msg("%s", err.message);
+    sph2d_diagnostics d;
+    assert_int_equal(sph2d_sim_diagnostics(s, &d, &err), 0);
+    double vref = sqrt(g * H), pb;
+    assert_int_equal(sph2d_sim_probes(s, &pb, NULL, &err), 0);
+    double pexp = 1000.0 * g * (surface - 0.5 * dx);
+    /* the lowest fluid row: how far it sits above the first wall layer (dx at the start) */
+    const sph2d_particles *pa = &s->pa;
+    double ymin = INFINITY, ysum = 0.0;
+    int nrow = 0;
+    for (size_t k = 0; k < pa->n; k++)
+        if (pa->kind[k] == SPH2D_FLUID && pa->y[k] < 1.5 * dx && pa->x[k] > 0.2 && pa->x[k] < W - 0.2) {
+            ymin = fmin(ymin, pa->y[k]);
+            ysum += pa->y[k];
+            nrow++;
+        }
+    print_message("hydrostatic (adami): %lld steps, max|v| = %.4g m/s (%.2f%% of sqrt(gH)), bottom p "
+                  "= %.1f Pa (%.2f%% off rho0 g H); lowest fluid row at %.3f dx (min %.3f dx)\n",
+                  (long long)sph2d_sim_steps(s), d.vmax, 100 * d.vmax / vref, pb,
+                  100 * (pb - pexp) / pexp, ysum / nrow / dx, ymin / dx);
+    assert_true(d.vmax < 0.02 * vref);
+    /* Measured: +3.0% (2526 Pa at t = 1 s; the probe oscillates by +-1.5% with a period of
+     * about 0.2 s around a mean of +3.0% over 0.5-1 s), against +2.1% for the dynamic
+     * boundary.  The offset is not the wall's: the lattice test above shows eq. 27
+     * reproducing the fluid's field to 0.05%, and the lowest fluid row stays at dx from the
+     * first wall layer (the wall face at dx/2); it is the fluid's own discrete balance (the
+     * kernel-gradient normalisation on the lattice, 0.992 for Wendland at h = 1.414 dx, and
+     * the truncated kernel at the free surface).  Hence 3.5% here, not the 3% of the DBC test. */
+    assert_true(fabs(pb - pexp) < 0.035 * pexp);
+    assert_true(ymin > 0.9 * dx); /* no penetration: the fluid stays off the wall */
+    finish(s, &c, r);
+}
+
+/* A small dam break with adami walls (3 layers), one of them moving (the left wall, behind
+ * the water column, pushed in and turning slightly: the imposed acceleration enters eq. 27),
+ * with 1 and with 2 threads:
+ * bitwise the same state after 150 steps, for both integrators. */
+static void run_dam_break(int threads, double *out, size_t n, int integrator)
+{
+    tank_spec t = {0.02, 1.414, 1.6, 0.8, 0.4, 0.6, 40.0, 1000.0, 9.81, 3, "wendland", 0.02};
+    sph2d_case c;
+    assert_int_equal(tank_build(&c, &t), 0);
+    assert_int_equal(c.n, n);
+    c.params.delta_sph = 0.1;
+    c.params.delta_sph_variant = SPH2D_DELTA_FOURTAKAS;
+    c.params.integrator = integrator;
+    c.params.shepard_every = integrator == SPH2D_INTEGRATOR_VERLET ? 30 : 0;
+    c.params.reorder_every = 7;
+    c.params.hydrostatic_init = 1;
+    c.params.hydrostatic_surface_y = 0.61;
+    c.params.boundary_model = SPH2D_BOUNDARY_MODEL_ADAMI;
+    const double ts[] = {0.0, 0.05, 1.0}, vx[] = {0.0, 0.5, 0.5}, z[] = {0.0, 0.0, 0.0};
+    const double om[] = {0.0, -0.02, 0.0};
+    set_motion(&c, 3, ts, vx, z, om, 0.0, 0.0);
+    for (size_t k = 0; k < c.n; k++) /* only the left wall moves */
+        if (c.kind[k] == SPH2D_BOUNDARY && !(c.x[k] < 1e-9 && c.y[k] > 0.01))
+            c.motion[k] = -1;
+    omp_set_num_threads(threads);
+    sph2d_registry *r = NULL;
+    sph2d_sim *s = start(&c, &r);
+    sph2d_error err = {0};
+    for (int k = 0; k < 150; k++)
+        if (sph2d_sim_step(s, &err) != SPH2D_OK)
+            fail_msg("step %d: %s", k, err.message);
+    sph2d_sim_get_state(s, out, out + n, out + 2 * n, out + 3 * n, out + 4 * n, out + 5 * n, NULL);
+    out[6 * n] = sph2d_sim_time(s);
+    finish(s, &c, r);
+}
+
+static void test_adami_thread_count_bitwise(void **st)
+{
+    (void)st;
+    tank_spec t = {0.02, 1.414, 1.6, 0.8, 0.4, 0.6, 40.0, 1000.0, 9.81, 3, "wendland", 0.02};
+    sph2d_case c;
+    assert_int_equal(tank_build(&c, &t), 0);
+    size_t n = c.n;
+    sph2d_case_free(&c);
+    for (int integ = 0; integ < 2; integ++) {
+        double *a = calloc(6 * n + 1, sizeof *a), *b = calloc(6 * n + 1, sizeof *b);
+        run_dam_break(1, a, n, integ);
+        run_dam_break(2, b, n, integ);
+        assert_true(a[6 * n] > 0.0);
+        if (memcmp(a, b, (6 * n + 1) * sizeof *a) != 0) {
+            size_t k = 0;
+            while (a[k] == b[k])
+                k++;
+            fail_msg("integrator %d: 1 and 2 threads differ at value %zu: %.17g vs %.17g", integ, k,
+                     a[k], b[k]);
+        }
+        double vmax = 0, pwmax = 0;
+        for (size_t k = 0; k < n; k++) {
+            vmax = fmax(vmax, hypot(a[2 * n + k], a[3 * n + k]));
+            pwmax = fmax(pwmax, a[5 * n + k]); /* pressures: the walls' too */
+        }
+        assert_true(vmax > 0.05);
+        assert_true(pwmax > 1000.0 * 9.81 * 0.3);
+        free(a), free(b);
+    }
+    omp_set_num_threads(2);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_motion_acceleration),
+        cmocka_unit_test(test_adami_static_lattice),
+        cmocka_unit_test(test_adami_accelerating_floor),
+        cmocka_unit_test(test_adami_thread_count_bitwise),
+        cmocka_unit_test(test_hydrostatic_tank_adami),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
