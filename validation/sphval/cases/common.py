@@ -37,6 +37,9 @@ NUMERICS: Dict[str, Param] = {
     "cfl": Param(0.2, "1", "Courant number of the variable step", between(0.0, 1.0)),
     "integrator": Param("symplectic", "", "time integrator", choices=("symplectic", "verlet")),
     "layers": Param(3, "1", "boundary particle layers (3 cover the kernel support 2h = 2.83 dx)", at_least(1)),
+    "boundary": Param("dynamic", "", "wall model (core boundary_model): dynamic boundary particles (SPHYSICS), "
+                      "or adami: wall pressure extrapolated from the fluid (Adami, Hu & Adams 2012, eq. 27-28)",
+                      choices=("dynamic", "adami")),
 }
 
 
@@ -129,7 +132,7 @@ def assemble(params: Mapping, walls: Tuple[np.ndarray, np.ndarray], fluid: Tuple
         t_end=t_end, output_interval=output_interval, probe_interval=probe_interval,
         cfl=float(params["cfl"]), integrator=str(params["integrator"]),
         delta_sph=float(params["delta_sph"]), delta_sph_variant=str(params["delta_sph_variant"]),
-        hydrostatic_init=1, hydrostatic_surface_y=column_height)
+        boundary_model=str(params["boundary"]), hydrostatic_init=1, hydrostatic_surface_y=column_height)
     kernel = plugin("kernel", str(params["kernel"]), plugins, {}, plugin_params.get("kernel", {}))
     eos = plugin("eos", "tait", plugins, {"c0": c0, "rho0": rho0, "gamma": float(params["gamma"])},
                  plugin_params.get("eos", {}))
