@@ -120,6 +120,7 @@ typedef struct force_consts {
     double dcoef;    /* delta-SPH: 2 delta h c0 */
     double khx, khy; /* Fourtakas: -rho0 g / c0^2 (0 for Molteni) */
     int sigma, use_pairs;
+    int adami; /* boundary_model adami: walls without continuity */
     const sph2d_rheology_plugin *rh;
     void *rst;
 } force_consts;
@@ -207,7 +208,7 @@ static int interact(sph2d_sim *s, int32_t i, sph2d_block_buf *buf, const force_c
         double mu = h * fabs(vdotx) * inv;
         mu_a = mu > mu_a ? mu : mu_a;
     }
-    pa->drho[a] = drho;
+    pa->drho[a] = fluid_a || !K->adami ? drho : 0.0;
     pa->mumax[a] = mu_a;
     if (fluid_a) {
         ax += K->gx;
@@ -237,6 +238,11 @@ int sph2d_forces_compute(sph2d_sim *s, sph2d_error *err)
     rc = sph2d_eos_update(s, err);
     if (rc != SPH2D_OK)
         return rc;
+    /* Adami et al. (2012): the walls' p, rho and c from the fluid, replacing the EOS values
+     * of their own (then unused) densities; the wall particles have no continuity equation */
+    const int adami = s->prm.boundary_model == SPH2D_BOUNDARY_MODEL_ADAMI;
+    if (adami && (rc = sph2d_boundary_adami(s, err)) != SPH2D_OK)
+        return rc;
     const int sig = (int)s->prm.sigma;
 #pragma omp parallel for schedule(static)
     for (size_t k = 0; k < n; k++) {
@@ -260,6 +266,7 @@ int sph2d_forces_compute(sph2d_sim *s, sph2d_error *err)
     K.khx = kh * K.gx;
     K.khy = kh * K.gy;
     K.sigma = sig;
+    K.adami = adami;
     K.rh = s->rheo_d;
     K.rst = sph2d_instance_state(s->rheology);
     K.use_pairs = (s->caps.flags & SPH2D_RHEO_PAIR_TERMS) && K.rh->pair_terms != NULL;
