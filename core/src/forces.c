@@ -134,7 +134,8 @@ typedef struct force_max {
  * Cloned for AVX2/FMA (x86-64-v3) and chosen at load time: the loops are the same code,
  * and one machine always runs the same clone, so results stay independent of the thread
  * count.  Returns SPH2D_OK, SPH2D_ERR_NOMEM or the plugin's status. */
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__) && \
+    !defined(SPH2D_NO_CLONES)
 __attribute__((target_clones("arch=x86-64-v3", "default")))
 #endif
 static int interact(sph2d_sim *s, int32_t i, sph2d_block_buf *buf, const force_consts *K,

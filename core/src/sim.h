@@ -88,7 +88,9 @@ static inline void sph2d_grid_cell(const sph2d_grid *g, double x, double y, int 
 /* Cells are half the kernel support (a hair more), so a pair closer than the support is at
  * most SPH2D_GRID_REACH cells apart in x and in y: the 5x5 stencil covers (5/2)^2 = 6.25
  * support^2 against 9 for support-sized cells, about 30% fewer candidates to test. */
+#ifndef SPH2D_GRID_REACH
 #define SPH2D_GRID_REACH 2
+#endif
 #define SPH2D_GRID_ROWS (2 * SPH2D_GRID_REACH + 1)
 /* The sorted-index ranges [lo[r], hi[r]) of the stencil's cells around (x, y): one per row
  * of cells inside the grid, as the cells of a row are consecutive.  Returns the count
