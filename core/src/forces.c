@@ -278,12 +278,8 @@ int sph2d_forces_compute(sph2d_sim *s, sph2d_error *err)
     {
         sph2d_block_buf *buf = &s->bufs[omp_get_thread_num()];
         force_max mx = {0.0, 0.0, 0.0, 0.0};
-        /* particles in the grid's order: neighbours' data stays in cache from one to the next.
-         * Dynamic chunks: in grid order the cost per particle varies by rows (dense water at
-         * the bottom, walls and spray above), and a static split left one thread waiting
-         * (2 threads, dx = 0.01 benchmark: 480-510 against 660-690 ns per particle-step).
-         * Which thread takes a particle does not change its sums: results stay bitwise. */
-#pragma omp for schedule(dynamic, 512)
+        /* particles in the grid's order: neighbours' data stays in cache from one to the next */
+#pragma omp for schedule(static)
         for (size_t i = 0; i < n; i++) {
             int prc = interact(s, (int32_t)i, buf, &K, &mx);
             if (prc != SPH2D_OK) {
