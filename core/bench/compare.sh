@@ -32,8 +32,15 @@ base_bin="$base/build/bin/sph2d-bench"
 k=1
 while [ "$k" -le "$rounds" ]; do
     echo "bench-compare: round $k of $rounds"
-    "$base_bin" --plugin-path "$base/build/plugins" --work "$work" --csv "$out/base-$k.csv" >/dev/null
-    "$cur_bin" --plugin-path "$top/build/plugins" --work "$work" --csv "$out/current-$k.csv" >/dev/null
+    # the order alternates too (A B, B A, ...): a run measured right after another was seen
+    # to be systematically faster here, whichever binary it was
+    if [ $((k % 2)) -eq 1 ]; then
+        "$base_bin" --plugin-path "$base/build/plugins" --work "$work" --csv "$out/base-$k.csv" >/dev/null
+        "$cur_bin" --plugin-path "$top/build/plugins" --work "$work" --csv "$out/current-$k.csv" >/dev/null
+    else
+        "$cur_bin" --plugin-path "$top/build/plugins" --work "$work" --csv "$out/current-$k.csv" >/dev/null
+        "$base_bin" --plugin-path "$base/build/plugins" --work "$work" --csv "$out/base-$k.csv" >/dev/null
+    fi
     k=$((k + 1))
 done
 
