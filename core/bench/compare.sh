@@ -3,7 +3,7 @@
 # command, so that the figures are ratios measured under the same load.
 #
 # The baseline is checked out into build/bench/base-src (a git worktree) and built there with
-# its own Makefile. Both benchmarks then run in alternation, ROUNDS times each (A B A B ...);
+# its own Makefile. Both benchmarks then run in alternation, ROUNDS times each (A B, B A, A B, ...);
 # for every configuration the best rate of each side is kept (the least disturbed run) and the
 # ratio current / baseline printed. Only particle-steps per second is compared: memory and
 # scaling are in each side's own CSV.
