@@ -144,7 +144,7 @@ $(BUILD)/tests/plugins/%.so: core/tests/plugins/%.c core/tests/plugins/fixture.h
 	$(call say,PLUGIN,$@)
 	$(Q)$(CC) $(CFLAGS_ALL) -fvisibility=hidden -Icore/include -shared -o $@ $< -lm
 
-$(BUILD)/tests/%: core/tests/%.c core/tests/testutil.h $(LIB) $(HEADERS)
+$(BUILD)/tests/%: core/tests/%.c $(wildcard core/tests/*.h) $(LIB) $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(call say,TEST,$@)
 	$(Q)$(CC) $(CFLAGS_ALL) -Icore/include -Icore/src -Icore/tests $(HDF5_CFLAGS) -o $@ $< \

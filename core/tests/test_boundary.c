@@ -3,34 +3,7 @@
 #include <math.h>
 #include <omp.h>
 
-#include "sim.h"
-#include "tank.h"
-#include "testutil.h"
-
-static sph2d_registry *stock(void)
-{
-    sph2d_registry *r = sph2d_registry_create();
-    sph2d_registry_load_dir(r, tu_path("plugins"));
-    assert_int_equal(sph2d_registry_count(r), 6);
-    return r;
-}
-
-static sph2d_sim *start(const sph2d_case *c, sph2d_registry **r)
-{
-    *r = stock();
-    sph2d_sim *s = NULL;
-    sph2d_error err = {0};
-    if (sph2d_sim_create(c, *r, &s, &err) != SPH2D_OK)
-        fail_msg("sim_create: %s", err.message);
-    return s;
-}
-
-static void finish(sph2d_sim *s, sph2d_case *c, sph2d_registry *r)
-{
-    sph2d_sim_free(s);
-    sph2d_case_free(c);
-    sph2d_registry_free(r);
-}
+#include "simtest.h"
 
 /* One imposed motion of all boundary particles: centre (cx, cy), the velocity series
  * (t, vx, vy, omega) of n samples. */
@@ -66,7 +39,7 @@ static void test_motion_acceleration(void **st)
     const double om[] = {0.0, 0.5, 1.5};
     set_motion(&c, 3, ts, vx, vy, om, 0.5, 0.5);
     sph2d_registry *r = NULL;
-    sph2d_sim *s = start(&c, &r);
+    sph2d_sim *s = st_start(&c, &r);
     size_t k = 0;
     while (s->pa.kind[k] != SPH2D_BOUNDARY)
         k++;
@@ -106,7 +79,7 @@ static void test_motion_acceleration(void **st)
         f++;
     sph2d_motion_accel(s, f, 0.5, &ax, &ay);
     assert_true(ax == 0.0 && ay == 0.0);
-    finish(s, &c, r);
+    st_finish(s, &c, r);
 }
 
 /* The pre-pass on a static lattice: a floor of 3 layers of wall particles (y = 0, -dx,
@@ -135,7 +108,7 @@ static void lattice_check(double a_up)
         set_motion(&c, 2, ts, z, vy, z, 0.5 * W, 0.0);
     }
     sph2d_registry *r = NULL;
-    sph2d_sim *s = start(&c, &r);
+    sph2d_sim *s = st_start(&c, &r);
     sph2d_particles *pa = &s->pa;
     /* the fluid's exact field, its density through the EOS inverse */
     void *est = sph2d_instance_state(s->eos);
@@ -181,7 +154,7 @@ static void lattice_check(double a_up)
                   "%.3g Pa (%.2g%% of rho0 |g - a_w| H)\n",
                   a_up, checked, worst, 100 * worst / (rho0 * geff * H));
     assert_true(checked >= 2 * 30);
-    finish(s, &c, r);
+    st_finish(s, &c, r);
 }
 
 static void test_adami_static_lattice(void **st)
@@ -203,34 +176,18 @@ static void test_adami_accelerating_floor(void **st)
 static void test_hydrostatic_tank_adami(void **st)
 {
     (void)st;
-    const double H = 0.25, g = 9.81, dx = 0.01, W = 2.0;
-    tank_spec t = {dx, 1.414, W, 0.35, W - dx, H, 10.0 * sqrt(g * H), 1000.0, g, 3, "wendland", 0.02};
     sph2d_case c;
-    assert_int_equal(tank_build(&c, &t), 0);
-    const double surface = (floor(H / dx + 1e-9) + 0.5) * dx;
-    c.params.hydrostatic_init = 1;
-    c.params.hydrostatic_surface_y = surface;
-    c.params.delta_sph = 0.1;
-    c.params.delta_sph_variant = SPH2D_DELTA_FOURTAKAS;
-    c.params.integrator = SPH2D_INTEGRATOR_VERLET;
-    c.params.boundary_model = SPH2D_BOUNDARY_MODEL_ADAMI;
-    c.probes.n_pressure = 1;
-    c.probes.px = malloc(sizeof(double));
-    c.probes.py = malloc(sizeof(double));
-    c.probes.pname = calloc(1, sizeof(char *));
-    c.probes.px[0] = 0.5 * W, c.probes.py[0] = 0.5 * dx;
-    c.probes.pname[0] = strdup("bottom");
+    st_tank tk = st_resting_tank(&c, SPH2D_BOUNDARY_MODEL_ADAMI);
+    const double g = tk.g, H = tk.H, dx = tk.dx, W = tk.W;
     sph2d_registry *r = NULL;
-    sph2d_sim *s = start(&c, &r);
+    sph2d_sim *s = st_start(&c, &r);
+    st_run_until(s, 1.0);
     sph2d_error err = {0};
-    while (sph2d_sim_time(s) < 1.0)
-        if (sph2d_sim_step(s, &err) != SPH2D_OK)
-            fail_msg("%s", err.message);
     sph2d_diagnostics d;
     assert_int_equal(sph2d_sim_diagnostics(s, &d, &err), 0);
     double vref = sqrt(g * H), pb;
     assert_int_equal(sph2d_sim_probes(s, &pb, NULL, &err), 0);
-    double pexp = 1000.0 * g * (surface - 0.5 * dx);
+    double pexp = tk.p_bottom;
     /* the lowest fluid row: how far it sits above the first wall layer (dx at the start) */
     const sph2d_particles *pa = &s->pa;
     double ymin = INFINITY, ysum = 0.0;
@@ -255,7 +212,7 @@ static void test_hydrostatic_tank_adami(void **st)
      * the truncated kernel at the free surface).  Hence 3.5% here, not the 3% of the DBC test. */
     assert_true(fabs(pb - pexp) < 0.035 * pexp);
     assert_true(ymin > 0.9 * dx); /* no penetration: the fluid stays off the wall */
-    finish(s, &c, r);
+    st_finish(s, &c, r);
 }
 
 /* A small dam break with adami walls (3 layers), one of them moving (the left wall, behind
@@ -284,14 +241,11 @@ static void run_dam_break(int threads, double *out, size_t n, int integrator)
             c.motion[k] = -1;
     omp_set_num_threads(threads);
     sph2d_registry *r = NULL;
-    sph2d_sim *s = start(&c, &r);
-    sph2d_error err = {0};
-    for (int k = 0; k < 150; k++)
-        if (sph2d_sim_step(s, &err) != SPH2D_OK)
-            fail_msg("step %d: %s", k, err.message);
+    sph2d_sim *s = st_start(&c, &r);
+    st_run_steps(s, 150);
     sph2d_sim_get_state(s, out, out + n, out + 2 * n, out + 3 * n, out + 4 * n, out + 5 * n, NULL);
     out[6 * n] = sph2d_sim_time(s);
-    finish(s, &c, r);
+    st_finish(s, &c, r);
 }
 
 static void test_adami_thread_count_bitwise(void **st)
@@ -307,13 +261,7 @@ static void test_adami_thread_count_bitwise(void **st)
         run_dam_break(1, a, n, integ);
         run_dam_break(2, b, n, integ);
         assert_true(a[6 * n] > 0.0);
-        if (memcmp(a, b, (6 * n + 1) * sizeof *a) != 0) {
-            size_t k = 0;
-            while (a[k] == b[k])
-                k++;
-            fail_msg("integrator %d: 1 and 2 threads differ at value %zu: %.17g vs %.17g", integ, k,
-                     a[k], b[k]);
-        }
+        st_assert_bitwise(a, b, 6 * n + 1, integ);
         double vmax = 0, pwmax = 0;
         for (size_t k = 0; k < n; k++) {
             vmax = fmax(vmax, hypot(a[2 * n + k], a[3 * n + k]));

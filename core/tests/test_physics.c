@@ -2,49 +2,7 @@
 #include <math.h>
 #include <omp.h>
 
-#include "sim.h"
-#include "tank.h"
-#include "testutil.h"
-
-static sph2d_registry *stock(void)
-{
-    sph2d_registry *r = sph2d_registry_create();
-    sph2d_registry_load_dir(r, tu_path("plugins"));
-    assert_int_equal(sph2d_registry_count(r), 6);
-    return r;
-}
-
-static sph2d_sim *make_sim(const sph2d_case *c, sph2d_registry *r)
-{
-    sph2d_sim *s = NULL;
-    sph2d_error err = {0};
-    int rc = sph2d_sim_create(c, r, &s, &err);
-    if (rc != SPH2D_OK)
-        fail_msg("sim_create: %s", err.message);
-    return s;
-}
-
-/* A simulation of case c with the stock plugins; finish() releases all three. */
-static sph2d_sim *start(const sph2d_case *c, sph2d_registry **r)
-{
-    *r = stock();
-    return make_sim(c, *r);
-}
-
-static void finish(sph2d_sim *s, sph2d_case *c, sph2d_registry *r)
-{
-    sph2d_sim_free(s);
-    sph2d_case_free(c);
-    sph2d_registry_free(r);
-}
-
-static void run_steps(sph2d_sim *s, int steps)
-{
-    sph2d_error err = {0};
-    for (int k = 0; k < steps; k++)
-        if (sph2d_sim_step(s, &err) != SPH2D_OK)
-            fail_msg("step %d: %s", k, err.message);
-}
+#include "simtest.h"
 
 /* A tank of water (5,000 particles, 2 m wide, 0.25 m deep) left alone for 1 s: it must stay
  * at rest and hold the hydrostatic pressure at the bottom.  Walls of three layers cover the
@@ -53,42 +11,24 @@ static void run_steps(sph2d_sim *s, int steps)
 static void test_hydrostatic_tank(void **st)
 {
     (void)st;
-    const double H = 0.25, g = 9.81, dx = 0.01, W = 2.0;
-    tank_spec t = {dx, 1.414, W, 0.35, W - dx, H, 10.0 * sqrt(g * H), 1000.0, g, 3, "wendland", 0.02};
     sph2d_case c;
-    assert_int_equal(tank_build(&c, &t), 0);
-    const double surface = (floor(H / dx + 1e-9) + 0.5) * dx; /* top row + half a spacing */
-    c.params.hydrostatic_init = 1;
-    c.params.hydrostatic_surface_y = surface;
-    c.params.delta_sph = 0.1;
-    c.params.delta_sph_variant = SPH2D_DELTA_FOURTAKAS;
-    c.params.integrator = SPH2D_INTEGRATOR_VERLET;
-    c.probes.n_pressure = 1;
-    c.probes.px = malloc(sizeof(double));
-    c.probes.py = malloc(sizeof(double));
-    c.probes.pname = calloc(1, sizeof(char *));
-    c.probes.px[0] = 0.5 * W, c.probes.py[0] = 0.5 * dx; /* the fluid's floor: its lowest row's volume starts there */
-    c.probes.pname[0] = strdup("bottom");
+    st_tank k = st_resting_tank(&c, SPH2D_BOUNDARY_MODEL_DYNAMIC);
     sph2d_registry *r = NULL;
-    sph2d_sim *s = start(&c, &r);
+    sph2d_sim *s = st_start(&c, &r);
     assert_true(s->n_fluid >= 4900 && s->n_fluid <= 5100);
+    st_run_until(s, 1.0);
     sph2d_error err = {0};
-    while (sph2d_sim_time(s) < 1.0)
-        if (sph2d_sim_step(s, &err) != SPH2D_OK)
-            fail_msg("%s", err.message);
     sph2d_diagnostics d;
     assert_int_equal(sph2d_sim_diagnostics(s, &d, &err), 0);
-    double vref = sqrt(g * H);
-    double pb;
+    double vref = sqrt(k.g * k.H), pb, pexp = k.p_bottom;
     assert_int_equal(sph2d_sim_probes(s, &pb, NULL, &err), 0);
-    double pexp = 1000.0 * g * (surface - 0.5 * dx);
     print_message("hydrostatic: %lld steps, max|v| = %.4g m/s (%.2f%% of sqrt(gH)), bottom p = %.1f Pa "
                   "(%.2f%% off rho0 g H)\n",
                   (long long)sph2d_sim_steps(s), d.vmax, 100 * d.vmax / vref, pb,
                   100 * (pb - pexp) / pexp);
     assert_true(d.vmax < 0.02 * vref);
     assert_true(fabs(pb - pexp) < 0.03 * pexp);
-    finish(s, &c, r);
+    st_finish(s, &c, r);
 }
 
 /* The exact hydrostatic start equals the seed's closed form for Tait. */
@@ -102,7 +42,7 @@ static void test_hydrostatic_start_closed_form(void **st)
     c.params.hydrostatic_init = 1;
     c.params.hydrostatic_surface_y = 0.305;
     sph2d_registry *r = NULL;
-    sph2d_sim *s = start(&c, &r);
+    sph2d_sim *s = st_start(&c, &r);
     double *rho = malloc(c.n * sizeof *rho);
     sph2d_sim_get_state(s, NULL, NULL, NULL, NULL, rho, NULL, NULL);
     for (size_t k = 0; k < c.n; k++) {
@@ -113,7 +53,7 @@ static void test_hydrostatic_start_closed_form(void **st)
             fail_msg("particle %zu at y = %g: rho = %.15g, closed form %.15g", k, c.y[k], rho[k], want);
     }
     free(rho);
-    finish(s, &c, r);
+    st_finish(s, &c, r);
 }
 
 /* A closed box of water without gravity, stirred: the pair forces are antisymmetric, so the
@@ -136,7 +76,7 @@ static void test_closed_box_momentum_and_mass(void **st)
     }
     c.params.delta_sph = 0.1;
     sph2d_registry *r = NULL;
-    sph2d_sim *s = start(&c, &r);
+    sph2d_sim *s = st_start(&c, &r);
     sph2d_error err = {0};
     for (int step = 0; step < 200; step++) {
         assert_int_equal(sph2d_sim_step(s, &err), 0);
@@ -155,7 +95,7 @@ static void test_closed_box_momentum_and_mass(void **st)
     assert_int_equal(sph2d_sim_diagnostics(s, &d, &err), 0);
     assert_true(d.mass == mass0); /* exactly */
     assert_true(d.ekin > 0.0);
-    finish(s, &c, r);
+    st_finish(s, &c, r);
 }
 
 /* A free patch of water (no walls, no gravity) with a shear flow: its total momentum is
@@ -176,8 +116,8 @@ static void test_free_patch_momentum(void **st)
     }
     c.params.delta_sph = 0.1;
     sph2d_registry *r = NULL;
-    sph2d_sim *s = start(&c, &r);
-    run_steps(s, 200);
+    sph2d_sim *s = st_start(&c, &r);
+    st_run_steps(s, 200);
     double *vx = malloc(c.n * sizeof *vx), *vy = malloc(c.n * sizeof *vy);
     sph2d_sim_get_state(s, NULL, NULL, vx, vy, NULL, NULL, NULL);
     double px = 0, py = 0;
@@ -189,7 +129,7 @@ static void test_free_patch_momentum(void **st)
     print_message("free patch: momentum drift %.3g relative after 200 steps\n", drift);
     assert_true(drift < 1e-10);
     free(vx), free(vy);
-    finish(s, &c, r);
+    st_finish(s, &c, r);
 }
 
 /* A small dam break run with 1 and with 2 threads: bitwise the same state after 200 steps. */
@@ -205,11 +145,11 @@ static void run_dam_break(int threads, double *out, size_t n, int integrator)
     c.params.reorder_every = 7;
     omp_set_num_threads(threads);
     sph2d_registry *r = NULL;
-    sph2d_sim *s = start(&c, &r);
-    run_steps(s, 200);
+    sph2d_sim *s = st_start(&c, &r);
+    st_run_steps(s, 200);
     sph2d_sim_get_state(s, out, out + n, out + 2 * n, out + 3 * n, out + 4 * n, out + 5 * n, NULL);
     out[6 * n] = sph2d_sim_time(s);
-    finish(s, &c, r);
+    st_finish(s, &c, r);
 }
 
 static void test_thread_count_bitwise(void **st)
@@ -225,13 +165,7 @@ static void test_thread_count_bitwise(void **st)
         run_dam_break(1, a, n, integ);
         run_dam_break(2, b, n, integ);
         assert_true(a[6 * n] > 0.0);
-        if (memcmp(a, b, (6 * n + 1) * sizeof *a) != 0) {
-            size_t k = 0;
-            while (a[k] == b[k])
-                k++;
-            fail_msg("integrator %d: 1 and 2 threads differ at value %zu: %.17g vs %.17g", integ, k,
-                     a[k], b[k]);
-        }
+        st_assert_bitwise(a, b, 6 * n + 1, integ);
         /* and the run did something: the column has started to fall */
         double vmax = 0;
         for (size_t k = 0; k < n; k++)

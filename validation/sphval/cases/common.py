@@ -52,6 +52,13 @@ def numerics(**defaults) -> Dict[str, Param]:
     return out
 
 
+def scales(params: Mapping, length: str) -> Tuple[float, float, float, float]:
+    """The case's length parameter L (named `length`), g, the time scale sqrt(L/g) and the
+    pressure scale rho0 g L: the units of its nondimensional axes."""
+    L, g = float(params[length]), float(params["g"])
+    return L, g, math.sqrt(L / g), float(params["rho0"]) * g * L
+
+
 def sound_speed(params: Mapping, column_height: float) -> float:
     c0 = float(params["c0"])
     return c0 if c0 > 0 else float(params["coefsound"]) * math.sqrt(float(params["g"]) * column_height)

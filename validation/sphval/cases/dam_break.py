@@ -102,11 +102,6 @@ def _n(params) -> float:
     return math.sqrt(float(params["n2"]))
 
 
-def _scales(params):
-    a, g = float(params["a"]), float(params["g"])
-    return a, g, math.sqrt(a / g)
-
-
 def check(params: Mapping) -> List[str]:
     a, n2 = float(params["a"]), float(params["n2"])
     out = []
@@ -118,7 +113,7 @@ def check(params: Mapping) -> List[str]:
 
 
 def build(params: Mapping, plugins=None, plugin_params=None):
-    a, g, tscale = _scales(params)
+    a, g, tscale, _ = common.scales(params, "a")
     n2 = float(params["n2"])
     dx = a / int(params["a_over_dx"])
     layers = int(params["layers"])
@@ -136,7 +131,7 @@ def build(params: Mapping, plugins=None, plugin_params=None):
 
 
 def analyse(out_h5: str, params: Mapping) -> Dict[str, pd.DataFrame]:
-    a, g, tscale = _scales(params)
+    a, g, tscale, _ = common.scales(params, "a")
     n, n2 = _n(params), float(params["n2"])
     dx = a / int(params["a_over_dx"])
     gap, strip = float(params["front_gap"]), float(params["wall_strip"])
@@ -190,7 +185,7 @@ def ritter_front(T: np.ndarray) -> np.ndarray:
 
 
 def SNAPSHOTS(params: Mapping) -> List[float]:
-    _, _, tscale = _scales(params)
+    _, _, tscale, _ = common.scales(params, "a")
     n = _n(params)
     return [T * tscale / n for T in (0.0, 1.5, 3.0)]
 
@@ -258,7 +253,7 @@ def figures_for(runs, outdir: str) -> List[tuple]:
 def snapshot_figure(run, outdir: str):
     from sphval import figures
 
-    a, g, tscale = _scales(run.params)
+    a, g, tscale, _ = common.scales(run.params, "a")
     n2, n = float(run.params["n2"]), _n(run.params)
     return figures.snapshots(
         run.out_h5, SNAPSHOTS(run.params), f"{outdir}/{run.dir.parent.name}_{run.dir.name}_snapshots.png",

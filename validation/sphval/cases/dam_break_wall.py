@@ -15,7 +15,6 @@ reaches IMPACT_LEVEL rho g H (zhou_time_offset).  The simulation plays no part i
 
 from __future__ import annotations
 
-import math
 from typing import Dict, List, Mapping, Tuple
 
 import numpy as np
@@ -123,11 +122,6 @@ TOLERANCES = {
 }
 
 
-def _scales(params):
-    H, g = float(params["H"]), float(params["g"])
-    return H, g, math.sqrt(H / g), float(params["rho0"]) * g * H
-
-
 def check(params: Mapping) -> List[str]:
     H, L, T = float(params["H"]), float(params["L"]), float(params["tank_length"])
     top = float(params["tank_height"])
@@ -156,7 +150,7 @@ def _stack(params) -> np.ndarray:
 
 
 def build(params: Mapping, plugins=None, plugin_params=None):
-    H, g, tscale, _ = _scales(params)
+    H, g, tscale, _ = common.scales(params, "H")
     dx = _dx(params)
     h = float(params["h_over_dx"]) * dx
     layers = int(params["layers"])
@@ -213,7 +207,7 @@ def zhou_time_offset(params: Mapping) -> Dict[str, float]:
     minus Buchner's P1 time of the same event (the first time the pressure reaches
     IMPACT_LEVEL rho g H), Buchner's P1 being timed from the gate release (Marrone et al.
     2011, TrixiParticles).  The second impact peak checks it."""
-    H, g, tscale, pscale = _scales(params)
+    H, g, tscale, pscale = common.scales(params, "H")
     z = _REF["Zhou 1999 P"].load().to_numpy()
     b = _REF["Buchner 2002 P1"].load().to_numpy()
     t_zhou = crossing_time(z[:, 0], z[:, 1] / pscale, IMPACT_LEVEL)
@@ -229,7 +223,7 @@ def zhou_time_offset(params: Mapping) -> Dict[str, float]:
 
 def zhou_aligned(key: str, params: Mapping) -> pd.DataFrame:
     """A Zhou curve in t sqrt(g/H) on the experiment's clock, and h/H or p/(rho g H)."""
-    H, g, tscale, pscale = _scales(params)
+    H, g, tscale, pscale = common.scales(params, "H")
     off = zhou_time_offset(params)["offset_s"]
     d = _REF[key].load().to_numpy()
     y = d[:, 1] / (pscale if key.endswith(" P") else H)
@@ -237,7 +231,7 @@ def zhou_aligned(key: str, params: Mapping) -> pd.DataFrame:
 
 
 def analyse(out_h5: str, params: Mapping) -> Dict[str, pd.DataFrame]:
-    H, g, tscale, pscale = _scales(params)
+    H, g, tscale, pscale = common.scales(params, "H")
     pr = analysis.probes(out_h5)
     T = pr.time / tscale
     heights = pd.DataFrame({"t_s": pr.time, "T": T})
@@ -290,7 +284,7 @@ def metrics(series: Mapping[str, pd.DataFrame], params: Mapping, resolution: str
 
 
 def SNAPSHOTS(params: Mapping) -> List[float]:
-    _, _, tscale, _ = _scales(params)
+    _, _, tscale, _ = common.scales(params, "H")
     return [T * tscale for T in (1.5, 3.0, 5.7)]
 
 
@@ -350,7 +344,7 @@ def figures_for(runs, outdir: str) -> List[tuple]:
 def snapshot_figure(run, outdir: str):
     from sphval import figures
 
-    H, g, tscale, pscale = _scales(run.params)
+    H, g, tscale, pscale = common.scales(run.params, "H")
     T = float(run.params["tank_length"])
     return figures.snapshots(
         run.out_h5, SNAPSHOTS(run.params), f"{outdir}/dam_break_wall_snapshots.png",

@@ -57,11 +57,6 @@ TOLERANCES = {
 }
 
 
-def _scales(params):
-    H, g = float(params["H"]), float(params["g"])
-    return H, g, math.sqrt(H / g), float(params["rho0"]) * g * H
-
-
 def check(params: Mapping) -> List[str]:
     H, width = float(params["H"]), float(params["width"])
     out = [common.inside("profile_x", float(params["profile_x"]), 0.0, width)]
@@ -78,7 +73,7 @@ def _probe_heights(params) -> np.ndarray:
 
 
 def build(params: Mapping, plugins=None, plugin_params=None):
-    H, g, tscale, _ = _scales(params)
+    H, g, tscale, _ = common.scales(params, "H")
     dx = H / int(params["H_over_dx"])
     layers = int(params["layers"])
     bx, by, width = common.tank(float(params["width"]), float(params["tank_height"]), dx, layers)
@@ -100,7 +95,7 @@ def build(params: Mapping, plugins=None, plugin_params=None):
 
 
 def analyse(out_h5: str, params: Mapping) -> Dict[str, pd.DataFrame]:
-    H, g, tscale, pscale = _scales(params)
+    H, g, tscale, pscale = common.scales(params, "H")
     pr = analysis.probes(out_h5)
     T = pr.time / tscale
     late = T >= float(params["average_from"])
@@ -140,7 +135,7 @@ def metrics(series: Mapping[str, pd.DataFrame], params: Mapping, resolution: str
 
 
 def SNAPSHOTS(params: Mapping) -> List[float]:
-    _, _, tscale, _ = _scales(params)
+    _, _, tscale, _ = common.scales(params, "H")
     return [0.0, float(params["t_end"]) * tscale]
 
 
@@ -184,7 +179,7 @@ def figures_for(runs, outdir: str) -> List[tuple]:
 def snapshot_figure(run, outdir: str):
     from sphval import figures
 
-    H, g, tscale, pscale = _scales(run.params)
+    H, g, tscale, pscale = common.scales(run.params, "H")
     width = float(run.params["width"])
     return figures.snapshots(run.out_h5, SNAPSHOTS(run.params), f"{outdir}/{run.dir.name}_{NAME}_snapshots.png",
                              "Hydrostatic tank: particles coloured by p / (rho0 g H)",

@@ -1,0 +1,102 @@
+/* Shared pieces of the tests that run simulations: the stock plugins, start and finish,
+ * stepping, the resting tank and the 1-vs-2-threads comparison. */
+#ifndef SPH2D_SIMTEST_H
+#define SPH2D_SIMTEST_H
+
+#include <math.h>
+#include <string.h>
+
+#include "sim.h"
+#include "tank.h"
+#include "testutil.h"
+
+/* A registry with the six stock plugins of the build. */
+static inline sph2d_registry *st_stock(void)
+{
+    sph2d_registry *r = sph2d_registry_create();
+    sph2d_registry_load_dir(r, tu_path("plugins"));
+    assert_int_equal(sph2d_registry_count(r), 6);
+    return r;
+}
+
+/* A simulation of case c with the stock plugins; st_finish() releases all three. */
+static inline sph2d_sim *st_start(const sph2d_case *c, sph2d_registry **r)
+{
+    *r = st_stock();
+    sph2d_sim *s = NULL;
+    sph2d_error err = {0};
+    if (sph2d_sim_create(c, *r, &s, &err) != SPH2D_OK)
+        fail_msg("sim_create: %s", err.message);
+    return s;
+}
+
+static inline void st_finish(sph2d_sim *s, sph2d_case *c, sph2d_registry *r)
+{
+    sph2d_sim_free(s);
+    sph2d_case_free(c);
+    sph2d_registry_free(r);
+}
+
+static inline void st_run_steps(sph2d_sim *s, int steps)
+{
+    sph2d_error err = {0};
+    for (int k = 0; k < steps; k++)
+        if (sph2d_sim_step(s, &err) != SPH2D_OK)
+            fail_msg("step %d: %s", k, err.message);
+}
+
+static inline void st_run_until(sph2d_sim *s, double t)
+{
+    sph2d_error err = {0};
+    while (sph2d_sim_time(s) < t)
+        if (sph2d_sim_step(s, &err) != SPH2D_OK)
+            fail_msg("t = %g: %s", sph2d_sim_time(s), err.message);
+}
+
+/* The resting tank of the hydrostatic tests: water H = 0.25 m deep filling a tank W = 2 m
+ * wide (about 5,000 particles at dx = 0.01), three wall layers covering the kernel support
+ * (2.83 dx), Wendland at h = 1.414 dx as DualSPHysics sets it, the exact hydrostatic start,
+ * Fourtakas delta-SPH 0.1 and Verlet (one force evaluation per step: the tests also run
+ * under the sanitizers).  One pressure probe "bottom" mid-tank at the fluid's floor (its
+ * lowest row's volume starts there), where the exact pressure is st_tank.p_bottom. */
+typedef struct st_tank {
+    double H, g, dx, W, surface, p_bottom;
+} st_tank;
+
+static inline st_tank st_resting_tank(sph2d_case *c, int boundary_model)
+{
+    st_tank k = {0.25, 9.81, 0.01, 2.0, 0.0, 0.0};
+    tank_spec t = {k.dx, 1.414, k.W, 0.35, k.W - k.dx, k.H, 10.0 * sqrt(k.g * k.H), 1000.0, k.g, 3,
+                   "wendland", 0.02};
+    assert_int_equal(tank_build(c, &t), 0);
+    k.surface = (floor(k.H / k.dx + 1e-9) + 0.5) * k.dx; /* top row + half a spacing */
+    k.p_bottom = 1000.0 * k.g * (k.surface - 0.5 * k.dx);
+    c->params.hydrostatic_init = 1;
+    c->params.hydrostatic_surface_y = k.surface;
+    c->params.delta_sph = 0.1;
+    c->params.delta_sph_variant = SPH2D_DELTA_FOURTAKAS;
+    c->params.integrator = SPH2D_INTEGRATOR_VERLET;
+    c->params.boundary_model = boundary_model;
+    c->probes.n_pressure = 1;
+    c->probes.px = malloc(sizeof(double));
+    c->probes.py = malloc(sizeof(double));
+    c->probes.pname = calloc(1, sizeof(char *));
+    c->probes.px[0] = 0.5 * k.W, c->probes.py[0] = 0.5 * k.dx;
+    c->probes.pname[0] = strdup("bottom");
+    return k;
+}
+
+/* Two states of `count` doubles are bitwise equal, or the test fails naming the first
+ * difference. */
+static inline void st_assert_bitwise(const double *a, const double *b, size_t count, int integrator)
+{
+    if (memcmp(a, b, count * sizeof *a) == 0)
+        return;
+    size_t k = 0;
+    while (a[k] == b[k])
+        k++;
+    fail_msg("integrator %d: 1 and 2 threads differ at value %zu: %.17g vs %.17g", integrator, k, a[k],
+             b[k]);
+}
+
+#endif
