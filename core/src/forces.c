@@ -106,7 +106,7 @@ static inline __attribute__((always_inline)) long gather(const sph2d_sim *s, siz
         buf->kind_b[k] = pa->kind[b];
         buf->pr_b[k] = s->pr[b];
         buf->vol_b[k] = s->vol[b];
-        buf->dmask[k] = (fluid_a && pa->kind[b] == SPH2D_FLUID) ? 1.0 : 0.0;
+        buf->dmask[k] = (fluid_a && buf->kind_b[k] == SPH2D_FLUID) ? 1.0 : 0.0;
         buf->f[k] = sph2d_kt_f(&s->kt, sqrt(buf->r2[k]));
         buf->pi[k] = 0.0;
         buf->visc[k] = 0.0;

@@ -321,6 +321,22 @@ static void load_path_list(sph2d_registry *r, const char *list)
     free(copy);
 }
 
+/* Loads the plugin folders `rel1` and `rel2` relative to the folder holding `file`. */
+static void load_beside(sph2d_registry *r, const char *file, const char *rel1, const char *rel2)
+{
+    char folder[PATH_MAX];
+    snprintf(folder, sizeof folder, "%s", file);
+    char *slash = strrchr(folder, '/');
+    if (slash == NULL)
+        return;
+    *slash = '\0';
+    char dir[PATH_MAX + 32];
+    snprintf(dir, sizeof dir, "%s/%s", folder, rel1);
+    sph2d_registry_load_dir(r, dir);
+    snprintf(dir, sizeof dir, "%s/%s", folder, rel2);
+    sph2d_registry_load_dir(r, dir);
+}
+
 int sph2d_registry_load_search_path(sph2d_registry *r, const char *extra)
 {
     load_path_list(r, extra);
@@ -331,32 +347,13 @@ int sph2d_registry_load_search_path(sph2d_registry *r, const char *extra)
     ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
     if (len > 0) {
         exe[len] = '\0';
-        char *slash = strrchr(exe, '/');
-        if (slash != NULL) {
-            *slash = '\0';
-            char dir[PATH_MAX + 32];
-            snprintf(dir, sizeof dir, "%s/../plugins", exe);
-            sph2d_registry_load_dir(r, dir);
-            snprintf(dir, sizeof dir, "%s/../lib/sph2d/plugins", exe);
-            sph2d_registry_load_dir(r, dir);
-        }
+        load_beside(r, exe, "../plugins", "../lib/sph2d/plugins");
     }
     /* The folder beside this library, wherever it was installed: LIBDIR/sph2d/plugins, and
      * build/lib -> build/plugins.  No compiled-in prefix: an install can move. */
     Dl_info self;
-    if (dladdr((void *)&sph2d_registry_load_search_path, &self) != 0 && self.dli_fname != NULL) {
-        char lib[PATH_MAX];
-        snprintf(lib, sizeof lib, "%s", self.dli_fname);
-        char *slash = strrchr(lib, '/');
-        if (slash != NULL) {
-            *slash = '\0';
-            char dir[PATH_MAX + 32];
-            snprintf(dir, sizeof dir, "%s/sph2d/plugins", lib);
-            sph2d_registry_load_dir(r, dir);
-            snprintf(dir, sizeof dir, "%s/../plugins", lib);
-            sph2d_registry_load_dir(r, dir);
-        }
-    }
+    if (dladdr((void *)&sph2d_registry_load_search_path, &self) != 0 && self.dli_fname != NULL)
+        load_beside(r, self.dli_fname, "sph2d/plugins", "../plugins");
     return SPH2D_OK;
 }
 
