@@ -5,7 +5,8 @@
 #   make test      every CMocka and pytest test     (SANITIZE=1: under ASan + UBSan)
 #   make report    the validation suite at default resolution -> reports/latest/
 #   make bench     the dam-break benchmark -> build/bench/bench.csv
-#   make bench-compare [REV=HEAD~1]   this tree against a baseline commit, as ratios
+#   make bench-compare [REV=HEAD~1] [ROUNDS=2] [WORK=1e7] [ARGS=...]   this tree against a
+#                  baseline commit, as ratios
 #   make install PREFIX=/usr/local
 #   make clean
 

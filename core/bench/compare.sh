@@ -6,12 +6,14 @@
 # its own Makefile. Both benchmarks then run in alternation, ROUNDS times each (A B, B A, A B, ...);
 # for every configuration the best rate of each side is kept (the least disturbed run) and the
 # ratio current / baseline printed. Only particle-steps per second is compared: memory and
-# scaling are in each side's own CSV.
+# scaling are in each side's own CSV.  ARGS passes options to both benchmarks (e.g.
+# ARGS='--dx 0.01' for one resolution; the baseline must know them).
 set -eu
 
 rev=${REV:-HEAD~1}
 rounds=${ROUNDS:-2}
 work=${WORK:-1e7}
+args=${ARGS:-}
 top=$(pwd)
 out="$top/build/bench"
 base="$out/base-src"
@@ -35,11 +37,11 @@ while [ "$k" -le "$rounds" ]; do
     # the order alternates too (A B, B A, ...): a run measured right after another was seen
     # to be systematically faster here, whichever binary it was
     if [ $((k % 2)) -eq 1 ]; then
-        "$base_bin" --plugin-path "$base/build/plugins" --work "$work" --csv "$out/base-$k.csv" >/dev/null
-        "$cur_bin" --plugin-path "$top/build/plugins" --work "$work" --csv "$out/current-$k.csv" >/dev/null
+        "$base_bin" --plugin-path "$base/build/plugins" --work "$work" $args --csv "$out/base-$k.csv" >/dev/null
+        "$cur_bin" --plugin-path "$top/build/plugins" --work "$work" $args --csv "$out/current-$k.csv" >/dev/null
     else
-        "$cur_bin" --plugin-path "$top/build/plugins" --work "$work" --csv "$out/current-$k.csv" >/dev/null
-        "$base_bin" --plugin-path "$base/build/plugins" --work "$work" --csv "$out/base-$k.csv" >/dev/null
+        "$cur_bin" --plugin-path "$top/build/plugins" --work "$work" $args --csv "$out/current-$k.csv" >/dev/null
+        "$base_bin" --plugin-path "$base/build/plugins" --work "$work" $args --csv "$out/base-$k.csv" >/dev/null
     fi
     k=$((k + 1))
 done

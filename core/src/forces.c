@@ -4,7 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "sim.h"
+#include "pair_loop.h"
 
 int sph2d_block_buf_reserve(sph2d_block_buf *b, size_t cap)
 {
@@ -22,7 +22,7 @@ int sph2d_block_buf_reserve(sph2d_block_buf *b, size_t cap)
         else                                                                                    \
             bad = 1;                                                                            \
     }
-    GROW(j) GROW(dx) GROW(dy) GROW(r2) GROW(dvx) GROW(dvy) GROW(rho_b) GROW(p_b) GROW(c_b)
+    GROW(cand) GROW(j) GROW(dx) GROW(dy) GROW(r2) GROW(dvx) GROW(dvy) GROW(rho_b) GROW(p_b) GROW(c_b)
     GROW(mass_b) GROW(f) GROW(pi) GROW(visc) GROW(pr_b) GROW(vol_b) GROW(dmask) GROW(kind_b)
 #undef GROW
     if (bad)
@@ -33,7 +33,7 @@ int sph2d_block_buf_reserve(sph2d_block_buf *b, size_t cap)
 
 void sph2d_block_buf_free(sph2d_block_buf *b)
 {
-    free(b->j), free(b->dx), free(b->dy), free(b->r2), free(b->dvx), free(b->dvy);
+    free(b->cand), free(b->j), free(b->dx), free(b->dy), free(b->r2), free(b->dvx), free(b->dvy);
     free(b->rho_b), free(b->p_b), free(b->c_b), free(b->mass_b), free(b->f), free(b->pi);
     free(b->visc), free(b->pr_b), free(b->vol_b), free(b->dmask), free(b->kind_b);
     memset(b, 0, sizeof *b);
@@ -61,171 +61,23 @@ int sph2d_eos_update(sph2d_sim *s, sph2d_error *err)
     return SPH2D_OK;
 }
 
-/* Gathers the neighbours of particle a (at position i of the grid's sorted order) into
- * buf: those within the support but a itself, and for a boundary particle only fluid ones
- * (boundary-boundary pairs do not interact, SPHYSICS).  The scan reads the cell-sorted
- * positions and kinds contiguously and keeps a candidate branch-free (a rejected slot is
- * overwritten); only accepted ones go through the order indirection.  Inlined into each
- * clone of interact().  Returns the count, or -1 when the buffer cannot grow. */
-static inline __attribute__((always_inline)) long gather(const sph2d_sim *s, size_t a, int32_t i,
-                                                         sph2d_block_buf *buf)
+/* The pair loop this process runs: the x86-64-v3 build when the CPU has it (pair_loop.h).
+ * The answer is fixed for the process, so every evaluation runs the same code. */
+static sph2d_pair_loop_fn pair_loop_pick(void)
 {
-    const sph2d_particles *pa = &s->pa;
-    const sph2d_grid *g = &s->grid;
-    const double xa = pa->x[a], ya = pa->y[a], sup2 = s->kt.support2;
-    const double *xs = g->xs, *ys = g->ys;
-    const uint8_t *ks = s->ks;
-    const int fluid_a = pa->kind[a] == SPH2D_FLUID;
-    int32_t lo[SPH2D_GRID_ROWS], hi[SPH2D_GRID_ROWS];
-    int nr = sph2d_grid_near(g, xa, ya, lo, hi);
-    size_t m = 0;
-    for (int r = 0; r < nr; r++) {
-        if (m + (size_t)(hi[r] - lo[r]) > buf->cap &&
-            sph2d_block_buf_reserve(buf, m + (size_t)(hi[r] - lo[r])) != SPH2D_OK)
-            return -1;
-        for (int32_t k = lo[r]; k < hi[r]; k++) {
-            double dx = xa - xs[k], dy = ya - ys[k];
-            double r2 = dx * dx + dy * dy;
-            buf->j[m] = k;
-            buf->dx[m] = dx;
-            buf->dy[m] = dy;
-            buf->r2[m] = r2;
-            m += (r2 < sup2) & (k != i) & (fluid_a | (ks[k] == SPH2D_FLUID));
-        }
-    }
-    const double vxa = pa->vx[a], vya = pa->vy[a];
-    for (size_t k = 0; k < m; k++) {
-        int32_t b = g->order[buf->j[k]];
-        buf->j[k] = b;
-        buf->dvx[k] = vxa - pa->vx[b];
-        buf->dvy[k] = vya - pa->vy[b];
-        buf->rho_b[k] = pa->rho[b];
-        buf->p_b[k] = pa->p[b];
-        buf->c_b[k] = pa->c[b];
-        buf->mass_b[k] = pa->mass[b];
-        buf->kind_b[k] = pa->kind[b];
-        buf->pr_b[k] = s->pr[b];
-        buf->vol_b[k] = s->vol[b];
-        buf->dmask[k] = (fluid_a && buf->kind_b[k] == SPH2D_FLUID) ? 1.0 : 0.0;
-        buf->f[k] = sph2d_kt_f(&s->kt, sqrt(buf->r2[k]));
-        buf->pi[k] = 0.0;
-        buf->visc[k] = 0.0;
-    }
-    return (long)m;
-}
-
-/* What every particle's interaction needs besides the state: set once per evaluation. */
-typedef struct force_consts {
-    double h, eta2, gx, gy;
-    double dcoef;    /* delta-SPH: 2 delta h c0 */
-    double khx, khy; /* Fourtakas: -rho0 g / c0^2 (0 for Molteni) */
-    int sigma, use_pairs;
-    int adami; /* boundary_model adami: walls without continuity */
-    const sph2d_rheology_plugin *rh;
-    void *rst;
-} force_consts;
-
-/* Per-particle maxima for the time step. */
-typedef struct force_max {
-    double a2, v2, c, mu;
-} force_max;
-
-/* The interactions of particle a = order[i]: gather, rheology pair terms, then continuity and momentum.
- * Cloned for AVX2/FMA (x86-64-v3) and chosen at load time: the loops are the same code,
- * and one machine always runs the same clone, so results stay independent of the thread
- * count.  Returns SPH2D_OK, SPH2D_ERR_NOMEM or the plugin's status. */
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__) && \
-    !defined(SPH2D_NO_CLONES)
-__attribute__((target_clones("arch=x86-64-v3", "default")))
+#ifdef SPH2D_PAIR_LOOP_V3
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
+        __builtin_cpu_supports("bmi2"))
+        return sph2d_pair_loop_v3;
 #endif
-static int interact(sph2d_sim *s, int32_t i, sph2d_block_buf *buf, const force_consts *K,
-                    force_max *mx)
-{
-    sph2d_particles *pa = &s->pa;
-    const size_t a = (size_t)s->grid.order[i];
-    long m = gather(s, a, i, buf);
-    if (m < 0)
-        return SPH2D_ERR_NOMEM;
-    const double h = K->h, eta2 = K->eta2, dcoef = K->dcoef, khx = K->khx, khy = K->khy;
-    const int sigma = K->sigma;
-    const double rho_a = pa->rho[a], p_a = pa->p[a];
-    const int fluid_a = pa->kind[a] == SPH2D_FLUID;
-    if (K->use_pairs && m > 0) {
-        sph2d_pair_block blk = {SPH2D_HEADER(sph2d_pair_block),
-                                (size_t)m,
-                                h,
-                                rho_a,
-                                p_a,
-                                pa->c[a],
-                                pa->kind[a],
-                                0,
-                                buf->dx,
-                                buf->dy,
-                                buf->r2,
-                                buf->dvx,
-                                buf->dvy,
-                                buf->rho_b,
-                                buf->p_b,
-                                buf->c_b,
-                                buf->mass_b,
-                                buf->f,
-                                buf->kind_b};
-        sph2d_pair_terms out = {SPH2D_HEADER(sph2d_pair_terms), buf->pi, buf->visc};
-        int prc = K->rh->pair_terms(K->rst, &blk, &out);
-        if (prc != SPH2D_OK)
-            return prc;
-    }
-    /* Continuity and momentum, eq. 11-12 of Cebron & Sigrist in the sigma form:
-     *   drho_a/dt = sum_b m_b v_ab.gradW / (rho_a^(sigma-2) rho_b^(2-sigma))
-     *   dv_a/dt   = g - sum_b m_b (p_a/(rho_a^s rho_b^(2-s)) + p_b/(rho_a^(2-s) rho_b^s)
-     *                              + Pi_ab) gradW + sum_b m_b visc_ab v_ab
-     * sigma = 2: Monaghan (1992), pressure term p_a/rho_a^2 + p_b/rho_b^2;
-     * sigma = 1: Colagrossi & Landrini (2003), (p_a + p_b)/(rho_a rho_b), continuity
-     * rho_a sum_b V_b v_ab.gradW.  With pr = p/rho^2 (sigma = 2) or p (sigma = 1)
-     * both pressure terms are (pr_a + pr_b) w_b, w_b = m_b or V_b / rho_a.
-     * The sums run in a fixed order per particle (SIMD lanes included), so the
-     * result does not depend on the thread count. */
-    double drho = 0.0, ax = 0.0, ay = 0.0, mu_a = 0.0;
-    const double *dx = buf->dx, *dy = buf->dy, *r2 = buf->r2, *dvx = buf->dvx;
-    const double *dvy = buf->dvy, *rb = buf->rho_b, *mb = buf->mass_b, *prb = buf->pr_b;
-    const double *vb = buf->vol_b, *dm = buf->dmask, *f = buf->f, *pi = buf->pi;
-    const double *visc = buf->visc;
-    const double pr_a = s->pr[a];
-    /* weights on m_b and V_b: continuity m_b (sigma 2) or rho_a V_b (sigma 1),
-     * pressure m_b (sigma 2) or V_b / rho_a (sigma 1) */
-    const double cw_m = sigma == 2 ? 1.0 : 0.0, cw_v = sigma == 2 ? 0.0 : rho_a;
-    const double pw_v = sigma == 2 ? 0.0 : 1.0 / rho_a;
-#pragma omp simd reduction(+ : drho, ax, ay) reduction(max : mu_a)
-    for (long k = 0; k < m; k++) {
-        double vdotx = dvx[k] * dx[k] + dvy[k] * dy[k];
-        double vgrad = vdotx * f[k]; /* v_ab . grad_a W_ab */
-        double inv = 1.0 / (r2[k] + eta2);
-        double rho_ba = rb[k] - rho_a - (khx * dx[k] + khy * dy[k]);
-        drho += (cw_m * mb[k] + cw_v * vb[k]) * vgrad +
-                dcoef * dm[k] * rho_ba * (-r2[k] * f[k]) * inv * vb[k];
-        double coef = -((pr_a + prb[k]) * (cw_m * mb[k] + pw_v * vb[k]) + mb[k] * pi[k]) * f[k];
-        ax += coef * dx[k] + mb[k] * visc[k] * dvx[k];
-        ay += coef * dy[k] + mb[k] * visc[k] * dvy[k];
-        double mu = h * fabs(vdotx) * inv;
-        mu_a = mu > mu_a ? mu : mu_a;
-    }
-    pa->drho[a] = fluid_a || !K->adami ? drho : 0.0;
-    pa->mumax[a] = mu_a;
-    if (fluid_a) {
-        ax += K->gx;
-        ay += K->gy;
-        double a2 = ax * ax + ay * ay, v2 = pa->vx[a] * pa->vx[a] + pa->vy[a] * pa->vy[a];
-        mx->a2 = a2 > mx->a2 ? a2 : mx->a2;
-        mx->v2 = v2 > mx->v2 ? v2 : mx->v2;
-    }
-    /* a boundary particle's acceleration is the fluid's reaction on it (per unit
-     * mass): not integrated, but it closes the momentum balance and moves bodies */
-    pa->ax[a] = ax;
-    pa->ay[a] = ay;
-    mx->c = pa->c[a] > mx->c ? pa->c[a] : mx->c;
-    mx->mu = mu_a > mx->mu ? mu_a : mx->mu;
-    return SPH2D_OK;
+    return sph2d_pair_loop_base;
 }
+
+/* Particles per work item of the pair loop: small enough that the two halves of a tank
+ * (bottom rows dense, top rows sparse) spread over the threads, large enough that the
+ * neighbours' data stays in cache from one particle to the next. */
+#define PAIR_CHUNK 256
 
 int sph2d_forces_compute(sph2d_sim *s, sph2d_error *err)
 {
@@ -253,7 +105,7 @@ int sph2d_forces_compute(sph2d_sim *s, sph2d_error *err)
         s->ks[k] = pa->kind[s->grid.order[k]];
     }
 
-    force_consts K;
+    sph2d_force_consts K;
     K.h = s->prm.h;
     K.eta2 = 0.01 * K.h * K.h;
     K.gx = s->prm.gravity_x;
@@ -271,17 +123,21 @@ int sph2d_forces_compute(sph2d_sim *s, sph2d_error *err)
     K.rh = s->rheo_d;
     K.rst = sph2d_instance_state(s->rheology);
     K.use_pairs = (s->caps.flags & SPH2D_RHEO_PAIR_TERMS) && K.rh->pair_terms != NULL;
+    const sph2d_pair_loop_fn run = pair_loop_pick();
     int status = SPH2D_OK;
     double amax = 0.0, cmax = 0.0, vmax = 0.0, mumax = 0.0;
+    const long nchunks = ((long)n + PAIR_CHUNK - 1) / PAIR_CHUNK;
 
 #pragma omp parallel reduction(max : amax, cmax, vmax, mumax)
     {
         sph2d_block_buf *buf = &s->bufs[omp_get_thread_num()];
-        force_max mx = {0.0, 0.0, 0.0, 0.0};
+        sph2d_force_max mx = {0.0, 0.0, 0.0, 0.0};
         /* particles in the grid's order: neighbours' data stays in cache from one to the next */
 #pragma omp for schedule(static)
-        for (size_t i = 0; i < n; i++) {
-            int prc = interact(s, (int32_t)i, buf, &K, &mx);
+        for (long ch = 0; ch < nchunks; ch++) {
+            int32_t i0 = (int32_t)(ch * PAIR_CHUNK);
+            int32_t i1 = (size_t)i0 + PAIR_CHUNK < n ? i0 + PAIR_CHUNK : (int32_t)n;
+            int prc = run(s, i0, i1, buf, &K, &mx);
             if (prc != SPH2D_OK) {
 #pragma omp critical(sph2d_forces_fail)
                 if (status == SPH2D_OK)

@@ -58,6 +58,7 @@ int sph2d_kernel_table_build(sph2d_kernel_table *t, const sph2d_instance *kernel
     t->support = qmax * h;
     t->support2 = t->support * t->support;
     t->inv_dq = 1.0 / dq;
+    t->inv_hdq = t->inv_dq / h;
     t->n = n;
     return SPH2D_OK;
 }

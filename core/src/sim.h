@@ -14,6 +14,7 @@ typedef struct sph2d_kernel_table {
     double support;  /* qmax h [m] */
     double support2; /* support^2 [m^2] */
     double inv_dq;   /* table points per unit q */
+    double inv_hdq;  /* table points per metre: inv_dq / h [m^-1] */
     size_t n;        /* table intervals; arrays hold n + 2 values */
     double *w;       /* W(q) = w(q) / h^2 [m^-2] */
     double *f;       /* F(q) = (dW/dr) / r = (dw/dq) / (q h^4) [m^-4] */
@@ -23,13 +24,15 @@ int sph2d_kernel_table_build(sph2d_kernel_table *t, const sph2d_instance *kernel
                              sph2d_error *err);
 void sph2d_kernel_table_free(sph2d_kernel_table *t);
 
-/* Linear interpolation of a kernel table at r < support (0 beyond). */
+/* Linear interpolation of a kernel table at r >= 0 (0 at and beyond the support).  Branch
+ * free so that loops over neighbours vectorise: an index past the table is clamped to n,
+ * where both table entries n and n + 1 are 0. */
 static inline double sph2d_kt_interp(const sph2d_kernel_table *t, const double *tab, double r)
 {
-    double u = r / t->h * t->inv_dq;
-    size_t i = (size_t)u;
-    if (i >= t->n)
-        return 0.0;
+    double u = r * t->inv_hdq;
+    double un = (double)t->n;
+    u = u < un ? u : un;
+    int i = (int)u; /* n < INT_MAX; an int converts in vector registers */
     double a = u - (double)i;
     return tab[i] + a * (tab[i + 1] - tab[i]);
 }
@@ -116,7 +119,8 @@ static inline int sph2d_grid_near(const sph2d_grid *g, double x, double y,
 /* Per-thread scratch for one particle's neighbour block. */
 typedef struct sph2d_block_buf {
     size_t cap;
-    int32_t *j;
+    double *cand; /* squared distance of each candidate of the stencil (scan scratch) */
+    int32_t *j;   /* the neighbours' positions in the grid's sorted order */
     double *dx, *dy, *r2, *dvx, *dvy, *rho_b, *p_b, *c_b, *mass_b, *f, *pi, *visc;
     double *pr_b;  /* p_b / rho_b^sigma: the pressure term's b part */
     double *vol_b; /* m_b / rho_b */
