@@ -22,7 +22,7 @@ int sph2d_block_buf_reserve(sph2d_block_buf *b, size_t cap)
         else                                                                                    \
             bad = 1;                                                                            \
     }
-    GROW(cand) GROW(j) GROW(dx) GROW(dy) GROW(r2) GROW(dvx) GROW(dvy) GROW(rho_b) GROW(p_b) GROW(c_b)
+    GROW(j) GROW(dx) GROW(dy) GROW(r2) GROW(dvx) GROW(dvy) GROW(rho_b) GROW(p_b) GROW(c_b)
     GROW(mass_b) GROW(f) GROW(pi) GROW(visc) GROW(pr_b) GROW(vol_b) GROW(dmask) GROW(kind_b)
 #undef GROW
     if (bad)
@@ -33,7 +33,7 @@ int sph2d_block_buf_reserve(sph2d_block_buf *b, size_t cap)
 
 void sph2d_block_buf_free(sph2d_block_buf *b)
 {
-    free(b->cand), free(b->j), free(b->dx), free(b->dy), free(b->r2), free(b->dvx), free(b->dvy);
+    free(b->j), free(b->dx), free(b->dy), free(b->r2), free(b->dvx), free(b->dvy);
     free(b->rho_b), free(b->p_b), free(b->c_b), free(b->mass_b), free(b->f), free(b->pi);
     free(b->visc), free(b->pr_b), free(b->vol_b), free(b->dmask), free(b->kind_b);
     memset(b, 0, sizeof *b);
@@ -84,10 +84,13 @@ int sph2d_forces_compute(sph2d_sim *s, sph2d_error *err)
     sph2d_particles *pa = &s->pa;
     const size_t n = pa->n;
     /* every evaluation, the predictor's included: a bad state is named, not fed to plugins */
-    int rc = sph2d_state_check(s, err);
+    int rc = s->state_checked ? SPH2D_OK : sph2d_state_check(s, err);
+    s->state_checked = 0;
     if (rc != SPH2D_OK)
         return rc;
-    sph2d_grid_build(&s->grid, n, pa->x, pa->y);
+    if (!s->grid_fresh)
+        sph2d_grid_build(&s->grid, n, pa->x, pa->y);
+    s->grid_fresh = 0;
     rc = sph2d_eos_update(s, err);
     if (rc != SPH2D_OK)
         return rc;

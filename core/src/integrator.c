@@ -150,7 +150,9 @@ int sph2d_integrate_step(sph2d_sim *s, sph2d_error *err)
     if (s->step % s->prm.reorder_every == 0) {
         /* Sorting storage by cell keeps neighbours close in memory for the force loops. */
         sph2d_grid_build(&s->grid, s->pa.n, s->pa.x, s->pa.y);
-        sph2d_particles_permute(&s->pa, s->grid.order, s->scratch);
+        sph2d_particles_permute(&s->pa, s->grid.order, &s->scratch);
+        sph2d_grid_sorted(&s->grid, s->pa.n, s->pa.x, s->pa.y);
+        s->grid_fresh = 1; /* the step's first force evaluation needs no binning */
     }
     int rc = s->prm.integrator == SPH2D_INTEGRATOR_VERLET ? step_verlet(s, err)
                                                           : step_symplectic(s, err);
@@ -167,7 +169,8 @@ int sph2d_integrate_step(sph2d_sim *s, sph2d_error *err)
                                (long long)s->step, s->time, s->dt, s->prm.dt_min);
     if (s->prm.shepard_every > 0 && s->step % s->prm.shepard_every == 0) {
         sph2d_grid_build(&s->grid, s->pa.n, s->pa.x, s->pa.y);
-        sph2d_shepard_filter(s);
+        sph2d_shepard_filter(s); /* a positive mean of positive densities */
     }
+    s->state_checked = 1; /* the next step's first force evaluation need not check again */
     return SPH2D_OK;
 }

@@ -28,8 +28,8 @@ int sph2d_grid_init(sph2d_grid *g, double xmin, double xmax, double ymin, double
     g->start = calloc(nc + 1, sizeof *g->start);
     g->cellof = malloc((n ? n : 1) * sizeof *g->cellof);
     g->order = malloc((n ? n : 1) * sizeof *g->order);
-    g->xs = malloc((n ? n : 1) * sizeof *g->xs);
-    g->ys = malloc((n ? n : 1) * sizeof *g->ys);
+    g->xs = calloc(n + SPH2D_SCAN_PAD, sizeof *g->xs);
+    g->ys = calloc(n + SPH2D_SCAN_PAD, sizeof *g->ys);
     g->n_alloc = n;
     if (!g->start || !g->cellof || !g->order || !g->xs || !g->ys) {
         sph2d_grid_free(g);
@@ -75,5 +75,17 @@ void sph2d_grid_build(sph2d_grid *g, size_t n, const double *x, const double *y)
     for (size_t k = 0; k < n; k++) {
         g->xs[k] = x[g->order[k]];
         g->ys[k] = y[g->order[k]];
+    }
+}
+
+void sph2d_grid_sorted(sph2d_grid *g, size_t n, const double *x, const double *y)
+{
+    /* storage k now holds the particle that was at order[k]: the cells and their offsets are
+     * unchanged, and the stable counting sort of this storage would be the identity */
+#pragma omp parallel for schedule(static)
+    for (size_t k = 0; k < n; k++) {
+        g->order[k] = (int32_t)k;
+        g->xs[k] = x[k];
+        g->ys[k] = y[k];
     }
 }

@@ -5,6 +5,9 @@
  * depend on the thread count.  Compiled twice (pair_loop.h): the helpers below take
  * restrict parameters so that their loops vectorise. */
 #include <math.h>
+#ifdef __AVX2__
+#include <immintrin.h>
+#endif
 
 #include "pair_loop.h"
 
@@ -14,37 +17,57 @@
 
 #define INLINE static inline __attribute__((always_inline))
 
-/* Squared distances from (xa, ya) to the len candidates at cell-sorted positions xs, ys. */
-INLINE void cand_dist2(int32_t len, const double *restrict xs, const double *restrict ys,
-                       double xa, double ya, double *restrict out)
-{
-    for (int32_t k = 0; k < len; k++) {
-        double dx = xa - xs[k], dy = ya - ys[k];
-        out[k] = dx * dx + dy * dy;
-    }
-}
+/* Compaction tables: for the 4-bit mask of the accepted lanes of a block of 4
+ * candidates, those lanes in order (padded with 0), and their count. */
+static const int32_t lane_lut[16][4] = {
+    {0, 0, 0, 0}, {0, 0, 0, 0}, {1, 0, 0, 0}, {0, 1, 0, 0}, {2, 0, 0, 0}, {0, 2, 0, 0}, {1, 2, 0, 0}, {0, 1, 2, 0},
+    {3, 0, 0, 0}, {0, 3, 0, 0}, {1, 3, 0, 0}, {0, 1, 3, 0}, {2, 3, 0, 0}, {0, 2, 3, 0}, {1, 2, 3, 0}, {0, 1, 2, 3}};
+static const uint8_t lane_count[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
 
-/* Appends to bj (from m on) the sorted indices k in [lo, hi) with r2[k - lo] < sup2, and
- * returns the new count.  Branch free: every slot is written, a rejected one is
- * overwritten by the next. */
-INLINE size_t compact(int32_t lo, int32_t hi, const double *restrict r2, double sup2,
-                      int32_t *restrict bj, size_t m)
+/* Appends to bj (from m on) the sorted indices k in [lo, hi), k != skip, with
+ * |x_k - (xa, ya)|^2 < sup2 and, when fluid_only, ks[k] fluid; returns the new count.
+ * Four candidates at a time: their squared distances, the mask of the accepted ones, and
+ * the accepted indices stored through lane_lut with one 4-wide store (bj needs 3 slots of
+ * slack).  Reads up to 3 entries past hi (SPH2D_SCAN_PAD); lanes past hi are masked off.
+ * The squared distance is dx*dx + dy*dy, rounded as in fill_block. */
+INLINE size_t scan_row(int32_t lo, int32_t hi, const double *restrict xs,
+                       const double *restrict ys, const uint8_t *restrict ks, double xa,
+                       double ya, double sup2, int32_t skip, int fluid_only,
+                       int32_t *restrict bj, size_t m)
 {
-    for (int32_t k = lo; k < hi; k++) {
-        bj[m] = k;
-        m += r2[k - lo] < sup2;
-    }
-    return m;
-}
-
-/* The same, keeping only fluid candidates (for a boundary particle: boundary-boundary
- * pairs do not interact, SPHYSICS). */
-INLINE size_t compact_fluid(int32_t lo, int32_t hi, const double *restrict r2, double sup2,
-                            const uint8_t *restrict ks, int32_t *restrict bj, size_t m)
-{
-    for (int32_t k = lo; k < hi; k++) {
-        bj[m] = k;
-        m += (r2[k - lo] < sup2) & (ks[k] == SPH2D_FLUID);
+#ifdef __AVX2__
+    const __m256d vxa = _mm256_set1_pd(xa), vya = _mm256_set1_pd(ya);
+    const __m256d vsup2 = _mm256_set1_pd(sup2);
+#endif
+    for (int32_t k0 = lo; k0 < hi; k0 += 4) {
+        unsigned mask = 0;
+#ifdef __AVX2__
+        __m256d dx = _mm256_sub_pd(vxa, _mm256_loadu_pd(xs + k0));
+        __m256d dy = _mm256_sub_pd(vya, _mm256_loadu_pd(ys + k0));
+        __m256d r2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+        mask = (unsigned)_mm256_movemask_pd(_mm256_cmp_pd(r2, vsup2, _CMP_LT_OQ));
+#else
+        for (int j = 0; j < 4; j++) {
+            double dx = xa - xs[k0 + j], dy = ya - ys[k0 + j];
+            mask |= (unsigned)(dx * dx + dy * dy < sup2) << j;
+        }
+#endif
+        int32_t rem = hi - k0;
+        if (rem < 4)
+            mask &= (1u << rem) - 1u;
+        unsigned sk = (unsigned)(skip - k0);
+        if (sk < 4u)
+            mask &= ~(1u << sk);
+        if (fluid_only) {
+            unsigned fm = 0;
+            for (int j = 0; j < 4; j++)
+                fm |= (unsigned)(ks[k0 + j] == SPH2D_FLUID) << j;
+            mask &= fm;
+        }
+        const int32_t *lanes = lane_lut[mask];
+        for (int j = 0; j < 4; j++)
+            bj[m + (size_t)j] = k0 + lanes[j];
+        m += lane_count[mask];
     }
     return m;
 }
@@ -113,25 +136,16 @@ INLINE long gather(const sph2d_sim *s, size_t a, int32_t i, sph2d_block_buf *buf
     const int fluid_a = pa->kind[a] == SPH2D_FLUID;
     int32_t lo[SPH2D_GRID_ROWS], hi[SPH2D_GRID_ROWS];
     int nr = sph2d_grid_near(g, xa, ya, lo, hi);
-    size_t nc = 0;
+    size_t nc = 3; /* the scan's slack */
     for (int r = 0; r < nr; r++)
         nc += (size_t)(hi[r] - lo[r]);
     if (nc > buf->cap && sph2d_block_buf_reserve(buf, nc) != SPH2D_OK)
         return -1;
-    double *cr2 = buf->cand;
-    size_t c = 0, m = 0;
-    for (int r = 0; r < nr; r++) {
-        cand_dist2(hi[r] - lo[r], g->xs + lo[r], g->ys + lo[r], xa, ya, cr2 + c);
-        if (!fluid_a) { /* a is not fluid: the kind test excludes a itself */
-            m = compact_fluid(lo[r], hi[r], cr2 + c, sup2, s->ks, buf->j, m);
-        } else if (i >= lo[r] && i < hi[r]) { /* a's own row: skip a */
-            m = compact(lo[r], i, cr2 + c, sup2, buf->j, m);
-            m = compact(i + 1, hi[r], cr2 + c + (i + 1 - lo[r]), sup2, buf->j, m);
-        } else {
-            m = compact(lo[r], hi[r], cr2 + c, sup2, buf->j, m);
-        }
-        c += (size_t)(hi[r] - lo[r]);
-    }
+    /* a itself is skipped by index for a fluid a, by the kind test for a boundary one */
+    const int32_t skip = fluid_a ? i : -1;
+    size_t m = 0;
+    for (int r = 0; r < nr; r++)
+        m = scan_row(lo[r], hi[r], g->xs, g->ys, s->ks, xa, ya, sup2, skip, !fluid_a, buf->j, m);
     fill_kinds(m, buf->j, s->ks, fluid_a, buf->kind_b, buf->dmask);
     const sph2d_kernel_table *kt = &s->kt;
     fill_block(m, buf->j, g->order, g->xs, g->ys, pa->vx, pa->vy, pa->rho, pa->p, pa->c,

@@ -33,21 +33,25 @@ void sph2d_particles_free(sph2d_particles *pa)
     memset(pa, 0, sizeof *pa);
 }
 
-/* One array through the scratch buffer: new[k] = old[order[k]]. */
-static void permute_double(double *a, const int32_t *order, double *tmp, size_t n)
+/* One array into the spare buffer, new[k] = old[order[k]], which then becomes the array:
+ * the old array is the next spare (n doubles, like every array here). */
+static void permute_double(double **a, const int32_t *order, double **spare, size_t n)
 {
+    double *src = *a, *dst = *spare;
 #pragma omp parallel for schedule(static)
     for (size_t k = 0; k < n; k++)
-        tmp[k] = a[order[k]];
-    memcpy(a, tmp, n * sizeof *a);
+        dst[k] = src[order[k]];
+    *a = dst;
+    *spare = src;
 }
 
-void sph2d_particles_permute(sph2d_particles *pa, const int32_t *order, double *scratch)
+void sph2d_particles_permute(sph2d_particles *pa, const int32_t *order, double **spare)
 {
     size_t n = pa->n;
-#define PERM(f) permute_double(pa->f, order, scratch, n);
+#define PERM(f) permute_double(&pa->f, order, spare, n);
     DOUBLE_FIELDS(PERM)
 #undef PERM
+    double *scratch = *spare;
     /* the integer arrays fit in the same scratch (8 bytes per particle) */
     int32_t *i32 = (int32_t *)scratch;
     for (size_t k = 0; k < n; k++)

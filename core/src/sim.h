@@ -57,8 +57,10 @@ typedef struct sph2d_particles {
 
 int sph2d_particles_alloc(sph2d_particles *pa, size_t n);
 void sph2d_particles_free(sph2d_particles *pa);
-/* Applies new[k] = old[order[k]] to every array; `scratch` holds n doubles. */
-void sph2d_particles_permute(sph2d_particles *pa, const int32_t *order, double *scratch);
+/* Applies new[k] = old[order[k]] to every array.  *spare is a buffer of n doubles; the
+ * double arrays are permuted into it and swapped with it (so the arrays' addresses
+ * change, and *spare is then another buffer of n doubles, owned by the caller). */
+void sph2d_particles_permute(sph2d_particles *pa, const int32_t *order, double **spare);
 
 /* Cell-linked list: a grid of square cells of side support / SPH2D_GRID_REACH over the domain.
  * After a build, the particles of cell k are order[cell_start[k] .. cell_start[k+1]), and
@@ -72,15 +74,23 @@ typedef struct sph2d_grid {
     int32_t *cellof;  /* cell of each particle (n) */
     int32_t *order;   /* particles sorted by cell (n) */
     double *xs, *ys;  /* positions in sorted order, xs[k] = x[order[k]]: the candidate scan
-                         of the force loop then reads memory contiguously */
+                         of the force loop then reads memory contiguously (n +
+                         SPH2D_SCAN_PAD entries, the last ones 0) */
     size_t n_alloc;   /* particles the arrays can hold */
 } sph2d_grid;
+
+/* The neighbour scan tests candidates 4 at a time, so the sorted arrays it reads (xs, ys,
+ * and the sim's ks) have this many readable entries past the last particle. */
+#define SPH2D_SCAN_PAD 4
 
 int sph2d_grid_init(sph2d_grid *g, double xmin, double xmax, double ymin, double ymax,
                     double support, size_t n);
 void sph2d_grid_free(sph2d_grid *g);
 /* Bins n particles (positions must lie inside the domain; outliers are clamped). */
 void sph2d_grid_build(sph2d_grid *g, size_t n, const double *x, const double *y);
+/* After the particles' storage was permuted by this grid's order (sph2d_particles_permute,
+ * nothing moved in between): the grid of the new storage without binning again. */
+void sph2d_grid_sorted(sph2d_grid *g, size_t n, const double *x, const double *y);
 /* Cell coordinates of a point, clamped to the grid. */
 static inline void sph2d_grid_cell(const sph2d_grid *g, double x, double y, int *cx, int *cy)
 {
@@ -119,7 +129,6 @@ static inline int sph2d_grid_near(const sph2d_grid *g, double x, double y,
 /* Per-thread scratch for one particle's neighbour block. */
 typedef struct sph2d_block_buf {
     size_t cap;
-    double *cand; /* squared distance of each candidate of the stencil (scan scratch) */
     int32_t *j;   /* the neighbours' positions in the grid's sorted order */
     double *dx, *dy, *r2, *dvx, *dvy, *rho_b, *p_b, *c_b, *mass_b, *f, *pi, *visc;
     double *pr_b;  /* p_b / rho_b^sigma: the pressure term's b part */
@@ -151,8 +160,13 @@ struct sph2d_sim {
     sph2d_motion *motions;   /* copied from the case (owned) */
     sph2d_probes probes;     /* copied from the case (owned) */
     int n_fluid;
+    int state_checked;       /* the state passed sph2d_state_check and nothing moved since
+                                (set after a step, cleared by the next force evaluation) */
+    int grid_fresh;          /* the grid is that of the current positions (set by the reorder,
+                                used and cleared by the next force evaluation) */
     double *pr, *vol;        /* per particle: p / rho^sigma and m / rho, each evaluation */
-    uint8_t *ks;             /* kinds in the grid's sorted order, each evaluation */
+    uint8_t *ks;             /* kinds in the grid's sorted order, each evaluation (n +
+                                SPH2D_SCAN_PAD entries) */
     /* reductions of the last force evaluation */
     double amax, cmax, vmax, mumax;
 };

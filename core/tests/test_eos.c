@@ -150,6 +150,35 @@ static void test_closed_form(void **state)
     drop(in);
 }
 
+/* An integer gamma takes the product path (p - P0 = B d (1 + r + ... + r^(g-1))), any other
+ * the log1p/expm1 one: on either side of gamma = 7, and for densities a hair off rho0 where
+ * p - P0 is tiny, the two agree in p - P0 to 1e-6 relative (the gap is 1e-7 in gamma) and
+ * the product path keeps p - P0 to 1e-12 of the exact value. */
+static void test_integer_gamma_path(void **state)
+{
+    (void)state;
+    double rho[] = {1000.0 * (1.0 - 1e-9), 1000.0 * (1.0 + 1e-9), 999.0, 1001.0, 700.0, 1400.0};
+    const size_t n = sizeof rho / sizeof rho[0];
+    double p7[6], c7[6], pa[6], ca[6], pb[6], cb[6];
+    inst *in7 = make(7.0, 0.0), *lo = make(7.0 - 1e-7, 0.0), *hi = make(7.0 + 1e-7, 0.0);
+    assert_int_equal(in7->e->pressure(in7->st, n, rho, p7, c7), SPH2D_OK);
+    assert_int_equal(lo->e->pressure(lo->st, n, rho, pa, ca), SPH2D_OK);
+    assert_int_equal(hi->e->pressure(hi->st, n, rho, pb, cb), SPH2D_OK);
+    const double b = 1000.0 * 400.0 / 7.0;
+    for (size_t i = 0; i < n; i++) {
+        double d7 = p7[i], mid = 0.5 * (pa[i] + pb[i]); /* P0 = 0: p is p - P0 */
+        assert_close(d7, mid, 1e-6 * fabs(d7));
+        assert_close(c7[i], 0.5 * (ca[i] + cb[i]), 1e-6 * c7[i]);
+        /* exact: B ((rho/rho0)^7 - 1), through expm1/log1p in long double */
+        long double d = ((long double)rho[i] - 1000.0L) / 1000.0L;
+        double exact = (double)(b * expm1l(7.0L * log1pl(d)));
+        assert_close(d7, exact, 1e-12 * fabs(exact));
+    }
+    drop(in7);
+    drop(lo);
+    drop(hi);
+}
+
 static void test_inverse(void **state)
 {
     (void)state;
@@ -332,6 +361,7 @@ int main(void)
         cmocka_unit_test(test_reference_point),
         cmocka_unit_test(test_monotonic_and_sound_speed),
         cmocka_unit_test(test_closed_form),
+        cmocka_unit_test(test_integer_gamma_path),
         cmocka_unit_test(test_inverse),
         cmocka_unit_test(test_internal_energy),
         cmocka_unit_test(test_gamma_one_limit),

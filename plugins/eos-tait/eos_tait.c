@@ -1,4 +1,5 @@
 /* EOS plugin "tait": the Tait equation of state of weakly-compressible liquids. */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -27,6 +28,7 @@ typedef struct tait_state {
     double inv_b;           /* [Pa^-1] */
     double inv_gamma;       /* [1] */
     double half_gm1;        /* (gamma - 1)/2 [1] */
+    int int_gamma;          /* gamma when it is an integer in [1, 16] (7 for water), else 0 */
 } tait_state;
 
 static int tait_fail(const sph2d_host *host, int status, const char *msg)
@@ -92,6 +94,7 @@ static int tait_create(const sph2d_host *host, void **state)
     s->inv_b = 1.0 / s->b;
     s->inv_gamma = 1.0 / gamma;
     s->half_gm1 = 0.5 * (gamma - 1.0);
+    s->int_gamma = gamma <= 16.0 && gamma == floor(gamma) ? (int)gamma : 0;
     *state = s;
     return SPH2D_OK;
 }
@@ -106,8 +109,9 @@ static int tait_reference(void *state, double *rho0, double *c0)
     return SPH2D_OK;
 }
 
-/* True when rho is a density the law accepts: finite and > 0 (false for NaN). */
-static int tait_rho_ok(double rho) { return rho > 0.0 && isfinite(rho); }
+/* True when rho is a density the law accepts: finite and > 0 (false for NaN).  Two
+ * comparisons, so that the loops calling it vectorise. */
+static inline int tait_rho_ok(double rho) { return (rho > 0.0) & (rho <= DBL_MAX); }
 
 /* Explains the first density of rho[0..n) outside the domain; returns SPH2D_ERR_DOMAIN. */
 static int tait_bad_density(const tait_state *s, size_t n, const double *rho)
@@ -121,12 +125,59 @@ static int tait_bad_density(const tait_state *s, size_t n, const double *rho)
     return tait_fail(s->host, SPH2D_ERR_DOMAIN, msg);
 }
 
+/* For an integer gamma g: with d = (rho - rho0)/rho0 and r = 1 + d = rho/rho0,
+ *     r^g - 1 = d (1 + r + ... + r^(g-1)),
+ * a sum of positive terms, so p - P0 keeps full relative precision near rho0 (as through
+ * log1p/expm1), p(rho0) = P0 exactly, and c = c0 sqrt(r^(g-1)) is the sum's last term.
+ * Products instead of library calls: the loop vectorises.  g = 7 (water) unrolled. */
+static inline __attribute__((always_inline)) void tait_int_terms(double d, int g, double *sum,
+                                                                 double *last)
+{
+    double r = 1.0 + d, t = 1.0, s = 1.0;
+    for (int k = 1; k < g; k++) {
+        t *= r;
+        s += t;
+    }
+    *sum = s;
+    *last = t;
+}
+
+/* The integer-gamma loop; c may be NULL.  Returns nonzero when some rho is out of the
+ * domain.  Inlined with g = 7 as a constant, and once for any other g. */
+static inline __attribute__((always_inline)) int
+tait_int_loop(const tait_state *s, int g, size_t n, const double *restrict rho,
+              double *restrict p, double *restrict c)
+{
+    const double inv_rho0 = s->inv_rho0, rho0 = s->rho0, b = s->b, p0 = s->p0, c0 = s->c0;
+    long bad = 0;
+    for (size_t i = 0; i < n; i++)
+        bad += !tait_rho_ok(rho[i]);
+    for (size_t i = 0; i < n; i++) {
+        double sum, last;
+        double d = (rho[i] - rho0) * inv_rho0;
+        tait_int_terms(d, g, &sum, &last);
+        p[i] = b * d * sum + p0;
+    }
+    if (c)
+        for (size_t i = 0; i < n; i++) {
+            double sum, last;
+            tait_int_terms((rho[i] - rho0) * inv_rho0, g, &sum, &last);
+            c[i] = c0 * sqrt(last);
+        }
+    return bad > 0;
+}
+
 /* One pass computes every output and notes whether any input was out of the domain; the
  * rare failure is then explained by a second look. */
 static int tait_pressure(void *state, size_t n, const double *rho, double *p, double *c)
 {
     const tait_state *s = state;
     int bad = 0;
+    if (s->int_gamma > 0) {
+        bad = s->int_gamma == 7 ? tait_int_loop(s, 7, n, rho, p, c)
+                                : tait_int_loop(s, s->int_gamma, n, rho, p, c);
+        return bad ? tait_bad_density(s, n, rho) : SPH2D_OK;
+    }
     for (size_t i = 0; i < n; i++) {
         double l = log1p((rho[i] - s->rho0) * s->inv_rho0); /* ln(rho/rho0) */
         bad |= !tait_rho_ok(rho[i]);

@@ -74,9 +74,17 @@ static int av_query(void *state, sph2d_rheology_caps *caps)
     return SPH2D_OK;
 }
 
+/* On x86-64 with GCC the pair terms are also built for x86-64-v3 (AVX2), the version picked
+ * when the plugin loads: one machine always runs the same code. */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#define AV_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define AV_CLONES
+#endif
+
 /* Branch-free so that GCC vectorises it: v.x is clamped to <= 0 with a select, which makes
  * mu, hence Pi, exactly 0 for receding pairs. */
-static int av_pair_terms(void *state, const sph2d_pair_block *block, sph2d_pair_terms *out)
+AV_CLONES static int av_pair_terms(void *state, const sph2d_pair_block *block, sph2d_pair_terms *out)
 {
     const av_state *s = state;
     if (!SPH2D_HAS_FIELD(sph2d_pair_block, block->struct_size, c_b) ||
