@@ -61,10 +61,16 @@ int sph2d_eos_update(sph2d_sim *s, sph2d_error *err)
     return SPH2D_OK;
 }
 
-/* The pair loop this process runs: the x86-64-v3 build when the CPU has it (pair_loop.h).
- * The answer is fixed for the process, so every evaluation runs the same code. */
+/* The pair loop this process runs: the x86-64-v3 build when the CPU has it (pair_loop.h),
+ * unless the environment variable SPH2D_PAIR_LOOP is "base" (for A/B runs and tests).
+ * Fixed for the process, so every evaluation runs the same code.  (An x86-64-v4 build,
+ * AVX-512 with 8-wide compress stores in the scan, was measured slower here: 2.33e6
+ * against 2.70e6 particle-steps/s at 1 thread, best of 3 alternating runs.) */
 static sph2d_pair_loop_fn pair_loop_pick(void)
 {
+    const char *want = getenv("SPH2D_PAIR_LOOP");
+    if (want && strcmp(want, "base") == 0)
+        return sph2d_pair_loop_base;
 #ifdef SPH2D_PAIR_LOOP_V3
     __builtin_cpu_init();
     if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&

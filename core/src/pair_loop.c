@@ -5,7 +5,7 @@
  * depend on the thread count.  Compiled twice (pair_loop.h): the helpers below take
  * restrict parameters so that their loops vectorise. */
 #include <math.h>
-#ifdef __AVX2__
+#if defined(__AVX2__)
 #include <immintrin.h>
 #endif
 
@@ -24,43 +24,47 @@ static const int32_t lane_lut[16][4] = {
     {3, 0, 0, 0}, {0, 3, 0, 0}, {1, 3, 0, 0}, {0, 1, 3, 0}, {2, 3, 0, 0}, {0, 2, 3, 0}, {1, 2, 3, 0}, {0, 1, 2, 3}};
 static const uint8_t lane_count[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
 
+/* The scan's block of candidates. */
+#define SCAN_W 4
+
 /* Appends to bj (from m on) the sorted indices k in [lo, hi), k != skip, with
  * |x_k - (xa, ya)|^2 < sup2 and, when fluid_only, ks[k] fluid; returns the new count.
- * Four candidates at a time: their squared distances, the mask of the accepted ones, and
- * the accepted indices stored through lane_lut with one 4-wide store (bj needs 3 slots of
- * slack).  Reads up to 3 entries past hi (SPH2D_SCAN_PAD); lanes past hi are masked off.
- * The squared distance is dx*dx + dy*dy, rounded as in fill_block. */
+ * SCAN_W candidates at a time: their squared distances, the mask of the accepted ones,
+ * then the accepted indices stored through lane_lut with one 4-wide store (bj needs 3
+ * slots of slack).  Reads up to SCAN_W - 1 entries past hi (SPH2D_SCAN_PAD); lanes past hi
+ * are masked off.  The squared distance is
+ * dx*dx + dy*dy, rounded as in fill_block. */
 INLINE size_t scan_row(int32_t lo, int32_t hi, const double *restrict xs,
                        const double *restrict ys, const uint8_t *restrict ks, double xa,
                        double ya, double sup2, int32_t skip, int fluid_only,
                        int32_t *restrict bj, size_t m)
 {
-#ifdef __AVX2__
+#if defined(__AVX2__)
     const __m256d vxa = _mm256_set1_pd(xa), vya = _mm256_set1_pd(ya);
     const __m256d vsup2 = _mm256_set1_pd(sup2);
 #endif
-    for (int32_t k0 = lo; k0 < hi; k0 += 4) {
+    for (int32_t k0 = lo; k0 < hi; k0 += SCAN_W) {
         unsigned mask = 0;
-#ifdef __AVX2__
+#if defined(__AVX2__)
         __m256d dx = _mm256_sub_pd(vxa, _mm256_loadu_pd(xs + k0));
         __m256d dy = _mm256_sub_pd(vya, _mm256_loadu_pd(ys + k0));
         __m256d r2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
         mask = (unsigned)_mm256_movemask_pd(_mm256_cmp_pd(r2, vsup2, _CMP_LT_OQ));
 #else
-        for (int j = 0; j < 4; j++) {
+        for (int j = 0; j < SCAN_W; j++) {
             double dx = xa - xs[k0 + j], dy = ya - ys[k0 + j];
             mask |= (unsigned)(dx * dx + dy * dy < sup2) << j;
         }
 #endif
         int32_t rem = hi - k0;
-        if (rem < 4)
+        if (rem < SCAN_W)
             mask &= (1u << rem) - 1u;
         unsigned sk = (unsigned)(skip - k0);
-        if (sk < 4u)
+        if (sk < (unsigned)SCAN_W)
             mask &= ~(1u << sk);
         if (fluid_only) {
             unsigned fm = 0;
-            for (int j = 0; j < 4; j++)
+            for (int j = 0; j < SCAN_W; j++)
                 fm |= (unsigned)(ks[k0 + j] == SPH2D_FLUID) << j;
             mask &= fm;
         }

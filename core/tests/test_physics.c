@@ -176,6 +176,43 @@ static void test_thread_count_bitwise(void **st)
     omp_set_num_threads(2);
 }
 
+/* The pair loop is built for two instruction sets (pair_loop.h) whose SIMD sums group terms
+ * differently: the baseline build and the one this CPU picks (the same one on a CPU without
+ * AVX2) must give the same dam break after 200 steps to rounding (1e-9 of the scales; a
+ * wrong neighbour or term shows at 1e-3 or more). */
+static void test_pair_loop_builds_agree(void **st)
+{
+    (void)st;
+    tank_spec t = {0.02, 1.414, 1.6, 0.8, 0.4, 0.6, 40.0, 1000.0, 9.81, 1, "wendland", 0.02};
+    sph2d_case c;
+    assert_int_equal(tank_build(&c, &t), 0);
+    size_t n = c.n;
+    sph2d_case_free(&c);
+    for (int integ = 0; integ < 2; integ++) {
+        double *ref = calloc(6 * n + 1, sizeof *ref), *b = calloc(6 * n + 1, sizeof *b);
+        assert_int_equal(setenv("SPH2D_PAIR_LOOP", "base", 1), 0);
+        run_dam_break(2, ref, n, integ);
+        assert_int_equal(unsetenv("SPH2D_PAIR_LOOP"), 0);
+        run_dam_break(2, b, n, integ);
+        double dpos = 0, dvel = 0, drho = 0;
+        for (size_t k = 0; k < n; k++) {
+            dpos = fmax(dpos, fmax(fabs(ref[k] - b[k]), fabs(ref[n + k] - b[n + k])));
+            dvel = fmax(dvel, fmax(fabs(ref[2 * n + k] - b[2 * n + k]),
+                                   fabs(ref[3 * n + k] - b[3 * n + k])));
+            drho = fmax(drho, fabs(ref[4 * n + k] - b[4 * n + k]));
+        }
+        printf("pair loop, default vs base build (%s): max |dx| %.2e m, |dv| %.2e m/s, "
+               "|drho| %.2e kg/m3\n",
+               integ ? "Verlet" : "symplectic", dpos, dvel, drho);
+        assert_true(dpos < 1e-9 * 0.02);     /* of dx */
+        assert_true(dvel < 1e-9 * 4.0);      /* of sqrt(g H) */
+        assert_true(drho < 1e-9 * 1000.0);   /* of rho0 */
+        assert_true(fabs(ref[6 * n] - b[6 * n]) < 1e-9 * ref[6 * n]);
+        free(ref), free(b);
+    }
+    omp_set_num_threads(2);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -183,6 +220,7 @@ int main(void)
         cmocka_unit_test(test_closed_box_momentum_and_mass),
         cmocka_unit_test(test_free_patch_momentum),
         cmocka_unit_test(test_thread_count_bitwise),
+        cmocka_unit_test(test_pair_loop_builds_agree),
         cmocka_unit_test(test_hydrostatic_tank),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
