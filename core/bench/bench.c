@@ -184,8 +184,9 @@ int main(int argc, char **argv)
         fprintf(out, "dx_m,integrator,threads,particles,steps,wall_s,particle_steps_per_s,"
                      "ns_per_particle_step,peak_rss_mib,bytes_per_particle,rss_target_mib\n");
     printf("sph2d %s benchmark: DualSPHysics CaseDambreakVal2D (Verlet, Euler every 40 steps, "
-           "Wendland, h = 1.414 dx, Fourtakas delta-SPH 0.1, CFL 0.2), no output\n\n",
-           SPH2D_VERSION);
+           "Wendland, h = 1.414 dx, Fourtakas delta-SPH 0.1, CFL 0.2), no output; pair loop "
+           "build %s\n\n",
+           SPH2D_VERSION, sph2d_pair_loop_build());
     printf("%7s %-10s %3s %8s %6s %8s %12s %8s %9s %8s %10s\n", "dx", "integrator", "thr", "N",
            "steps", "wall s", "p-steps/s", "ns/p-s", "peak MiB", "B/part", "target MiB");
     double ns_small = 0, ns_large = 0;

@@ -257,8 +257,9 @@ static void print_provenance(FILE *out, hid_t file)
             attr_text(g, "sph2d_version", a, sizeof a), attr_text(g, "git_revision", b, sizeof b),
             attr_text(g, "abi_version", d, sizeof d));
     fprintf(out, "  case file       %s\n", attr_text(g, "case_file", a, sizeof a));
-    fprintf(out, "  started         %s, %s threads\n", attr_text(g, "started_utc", a, sizeof a),
-            attr_text(g, "threads", b, sizeof b));
+    fprintf(out, "  started         %s, %s threads, pair loop %s\n",
+            attr_text(g, "started_utc", a, sizeof a), attr_text(g, "threads", b, sizeof b),
+            attr_text(g, "pair_loop", d, sizeof d));
     fprintf(out, "  wall time       %s s, %s steps\n", attr_text(g, "wall_time_s", a, sizeof a),
             attr_text(g, "steps", b, sizeof b));
     hid_t pg = sph2d_h5_link_type(g, "plugins") == SPH2D_H5_GROUP

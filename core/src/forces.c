@@ -80,6 +80,11 @@ static sph2d_pair_loop_fn pair_loop_pick(void)
     return sph2d_pair_loop_base;
 }
 
+const char *sph2d_pair_loop_build(void)
+{
+    return pair_loop_pick() == sph2d_pair_loop_base ? "baseline" : "x86-64-v3";
+}
+
 /* Particles per work item of the pair loop: small enough that the two halves of a tank
  * (bottom rows dense, top rows sparse) spread over the threads, large enough that the
  * neighbours' data stays in cache from one particle to the next. */

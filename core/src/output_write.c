@@ -230,6 +230,7 @@ static int write_provenance(sph2d_output *o, const sph2d_case *c, const sph2d_pr
         sph2d_h5_write_attr_string(g, "abi_version", abi) < 0 ||
         sph2d_h5_write_attr_string(g, "case_file", prov && prov->case_path ? prov->case_path : "") < 0 ||
         sph2d_h5_write_attr_int64(g, "threads", prov ? prov->threads : 0) < 0 ||
+        sph2d_h5_write_attr_string(g, "pair_loop", sph2d_pair_loop_build()) < 0 ||
         sph2d_h5_write_attr_string(g, "started_utc", started) < 0 ||
         sph2d_h5_write_attr_double(g, "wall_time_s", 0.0) < 0 ||
         sph2d_h5_write_attr_int64(g, "steps", 0) < 0)

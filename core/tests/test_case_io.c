@@ -1057,12 +1057,13 @@ static void test_output_complete(void **state)
     hid_t f = H5Fopen(r.path, H5F_ACC_RDONLY, H5P_DEFAULT);
     assert_true(f >= 0);
     /* status, frames, provenance */
-    static const struct {
+    const struct {
         const char *obj, *name, *want;
     } strs[] = {{".", "status", "completed"}, {".", "message", ""},
                 {"/frames/000002/kind", "units", "1"}, {"/provenance", "abi_version", "1.0"},
                 {"/provenance", "sph2d_version", SPH2D_VERSION},
                 {"/provenance", "case_file", "case.h5"}, {"/provenance/plugins/eos", "id", "tait"},
+                {"/provenance", "pair_loop", sph2d_pair_loop_build()},
                 {"/provenance/plugins/eos", "version", "1.1.0"},
                 {"/provenance/plugins/rheology", "mode", "classic"},
                 {"/provenance/parameters", "units:h", "m"},

@@ -68,7 +68,7 @@ static void test_descriptor(void **state)
     assert_int_equal(e->info.struct_size, sizeof(sph2d_eos_plugin));
     assert_int_equal(e->info.abi_version, SPH2D_ABI_VERSION);
     assert_int_equal(e->info.kind, SPH2D_KIND_EOS);
-    assert_string_equal(e->info.version, "1.0.0");
+    assert_string_equal(e->info.version, "1.1.0");
     assert_non_null(strstr(e->info.reference, "13"));
     assert_non_null(e->internal_energy);
     const char *names[] = {"rho0", "c0", "gamma", "p0"};

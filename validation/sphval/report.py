@@ -104,7 +104,8 @@ def _provenance(r: runmod.Run) -> str:
                                    for k, v in sorted(p.get("plugins", {}).items()))),
              ("particles", f"{p.get('particles', '?')} ({p.get('fluid_particles', '?')} fluid)"),
              ("steps", p.get("steps", "?")), ("wall time", f"{_num(p.get('wall_time_s'), 3)} s on "
-                                                            f"{p.get('threads', '?')} threads"),
+                                                            f"{p.get('threads', '?')} threads, pair loop "
+                                                            f"{p.get('pair_loop', '?')}"),
              ("started", p.get("started_utc", "?")),
              ("sph2d re-run", "no: inputs unchanged" if r.skipped else "yes")]
     if r.sets:

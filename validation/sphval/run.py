@@ -281,8 +281,8 @@ def _provenance(run: Run, built: casefile.Case, specs: Mapping[str, solver.Plugi
     if out.is_file():
         try:
             info = analysis.status(str(out))
-            for k in ("sph2d_version", "git_revision", "abi_version", "threads", "wall_time_s", "steps",
-                      "started_utc", "frames"):
+            for k in ("sph2d_version", "git_revision", "abi_version", "threads", "pair_loop", "wall_time_s",
+                      "steps", "started_utc", "frames"):
                 if k in info:
                     prov[k] = info[k]
             if info.get("plugins"):
