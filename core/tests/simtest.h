@@ -1,9 +1,11 @@
 /* Shared pieces of the tests that run simulations: the stock plugins, start and finish,
- * stepping, the resting tank and the 1-vs-2-threads comparison. */
+ * stepping, the resting tank, end states and the 1-vs-2-threads comparison. */
 #ifndef SPH2D_SIMTEST_H
 #define SPH2D_SIMTEST_H
 
 #include <math.h>
+#include <omp.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "sim.h"
@@ -86,6 +88,25 @@ static inline st_tank st_resting_tank(sph2d_case *c, int boundary_model)
     return k;
 }
 
+/* The particles a tank spec builds. */
+static inline size_t st_count(const tank_spec *t)
+{
+    sph2d_case c;
+    assert_int_equal(tank_build(&c, t), 0);
+    size_t n = c.n;
+    sph2d_case_free(&c);
+    return n;
+}
+
+/* A run's state as the comparisons below take it: x, y, vx, vy, rho, p (n each, case
+ * order), then the time: ST_STATE(n) doubles. */
+#define ST_STATE(n) (6 * (n) + 1)
+static inline void st_state(const sph2d_sim *s, size_t n, double *out)
+{
+    sph2d_sim_get_state(s, out, out + n, out + 2 * n, out + 3 * n, out + 4 * n, out + 5 * n, NULL);
+    out[6 * n] = sph2d_sim_time(s);
+}
+
 /* Two states of `count` doubles are bitwise equal, or the test fails naming the first
  * difference. */
 static inline void st_assert_bitwise(const double *a, const double *b, size_t count, int integrator)
@@ -97,6 +118,32 @@ static inline void st_assert_bitwise(const double *a, const double *b, size_t co
         k++;
     fail_msg("integrator %d: 1 and 2 threads differ at value %zu: %.17g vs %.17g", integrator, k, a[k],
              b[k]);
+}
+
+/* A run of n particles with the given thread count and integrator, ending in st_state(). */
+typedef void (*st_run_fn)(int threads, double *out, size_t n, int integrator);
+
+/* For both integrators: run with 1 and with 2 threads, the states bitwise equal, and the run
+ * did something (time advanced, max |v| > 0.05 m/s); then check(state, n), when given, on
+ * the state.  Leaves 2 threads set. */
+static inline void st_thread_count_bitwise(st_run_fn run, size_t n,
+                                           void (*check)(const double *state, size_t n))
+{
+    for (int integ = 0; integ < 2; integ++) {
+        double *a = calloc(ST_STATE(n), sizeof *a), *b = calloc(ST_STATE(n), sizeof *b);
+        run(1, a, n, integ);
+        run(2, b, n, integ);
+        assert_true(a[6 * n] > 0.0);
+        st_assert_bitwise(a, b, ST_STATE(n), integ);
+        double vmax = 0;
+        for (size_t k = 0; k < n; k++)
+            vmax = fmax(vmax, hypot(a[2 * n + k], a[3 * n + k]));
+        assert_true(vmax > 0.05);
+        if (check)
+            check(a, n);
+        free(a), free(b);
+    }
+    omp_set_num_threads(2);
 }
 
 #endif

@@ -219,11 +219,13 @@ static void test_hydrostatic_tank_adami(void **st)
  * the water column, pushed in and turning slightly: the imposed acceleration enters eq. 27),
  * with 1 and with 2 threads:
  * bitwise the same state after 150 steps, for both integrators. */
+static const tank_spec dam_spec = {0.02, 1.414, 1.6, 0.8, 0.4, 0.6, 40.0, 1000.0, 9.81, 3,
+                                   "wendland", 0.02};
+
 static void run_dam_break(int threads, double *out, size_t n, int integrator)
 {
-    tank_spec t = {0.02, 1.414, 1.6, 0.8, 0.4, 0.6, 40.0, 1000.0, 9.81, 3, "wendland", 0.02};
     sph2d_case c;
-    assert_int_equal(tank_build(&c, &t), 0);
+    assert_int_equal(tank_build(&c, &dam_spec), 0);
     assert_int_equal(c.n, n);
     c.params.delta_sph = 0.1;
     c.params.delta_sph_variant = SPH2D_DELTA_FOURTAKAS;
@@ -243,35 +245,23 @@ static void run_dam_break(int threads, double *out, size_t n, int integrator)
     sph2d_registry *r = NULL;
     sph2d_sim *s = st_start(&c, &r);
     st_run_steps(s, 150);
-    sph2d_sim_get_state(s, out, out + n, out + 2 * n, out + 3 * n, out + 4 * n, out + 5 * n, NULL);
-    out[6 * n] = sph2d_sim_time(s);
+    st_state(s, n, out);
     st_finish(s, &c, r);
+}
+
+/* ... and the walls carry pressure: above rho0 g times 0.3 m somewhere. */
+static void check_wall_pressure(const double *state, size_t n)
+{
+    double pwmax = 0;
+    for (size_t k = 0; k < n; k++)
+        pwmax = fmax(pwmax, state[5 * n + k]); /* pressures: the walls' too */
+    assert_true(pwmax > 1000.0 * 9.81 * 0.3);
 }
 
 static void test_adami_thread_count_bitwise(void **st)
 {
     (void)st;
-    tank_spec t = {0.02, 1.414, 1.6, 0.8, 0.4, 0.6, 40.0, 1000.0, 9.81, 3, "wendland", 0.02};
-    sph2d_case c;
-    assert_int_equal(tank_build(&c, &t), 0);
-    size_t n = c.n;
-    sph2d_case_free(&c);
-    for (int integ = 0; integ < 2; integ++) {
-        double *a = calloc(6 * n + 1, sizeof *a), *b = calloc(6 * n + 1, sizeof *b);
-        run_dam_break(1, a, n, integ);
-        run_dam_break(2, b, n, integ);
-        assert_true(a[6 * n] > 0.0);
-        st_assert_bitwise(a, b, 6 * n + 1, integ);
-        double vmax = 0, pwmax = 0;
-        for (size_t k = 0; k < n; k++) {
-            vmax = fmax(vmax, hypot(a[2 * n + k], a[3 * n + k]));
-            pwmax = fmax(pwmax, a[5 * n + k]); /* pressures: the walls' too */
-        }
-        assert_true(vmax > 0.05);
-        assert_true(pwmax > 1000.0 * 9.81 * 0.3);
-        free(a), free(b);
-    }
-    omp_set_num_threads(2);
+    st_thread_count_bitwise(run_dam_break, st_count(&dam_spec), check_wall_pressure);
 }
 
 int main(void)

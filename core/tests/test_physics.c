@@ -132,12 +132,14 @@ static void test_free_patch_momentum(void **st)
     st_finish(s, &c, r);
 }
 
-/* A small dam break run with 1 and with 2 threads: bitwise the same state after 200 steps. */
+/* A small dam break (one wall layer), run for 200 steps. */
+static const tank_spec dam_spec = {0.02, 1.414, 1.6, 0.8, 0.4, 0.6, 40.0, 1000.0, 9.81, 1,
+                                   "wendland", 0.02};
+
 static void run_dam_break(int threads, double *out, size_t n, int integrator)
 {
-    tank_spec t = {0.02, 1.414, 1.6, 0.8, 0.4, 0.6, 40.0, 1000.0, 9.81, 1, "wendland", 0.02};
     sph2d_case c;
-    assert_int_equal(tank_build(&c, &t), 0);
+    assert_int_equal(tank_build(&c, &dam_spec), 0);
     assert_int_equal(c.n, n);
     c.params.delta_sph = 0.1;
     c.params.integrator = integrator;
@@ -147,33 +149,15 @@ static void run_dam_break(int threads, double *out, size_t n, int integrator)
     sph2d_registry *r = NULL;
     sph2d_sim *s = st_start(&c, &r);
     st_run_steps(s, 200);
-    sph2d_sim_get_state(s, out, out + n, out + 2 * n, out + 3 * n, out + 4 * n, out + 5 * n, NULL);
-    out[6 * n] = sph2d_sim_time(s);
+    st_state(s, n, out);
     st_finish(s, &c, r);
 }
 
+/* 1 and 2 threads: bitwise the same state after 200 steps. */
 static void test_thread_count_bitwise(void **st)
 {
     (void)st;
-    tank_spec t = {0.02, 1.414, 1.6, 0.8, 0.4, 0.6, 40.0, 1000.0, 9.81, 1, "wendland", 0.02};
-    sph2d_case c;
-    assert_int_equal(tank_build(&c, &t), 0);
-    size_t n = c.n;
-    sph2d_case_free(&c);
-    for (int integ = 0; integ < 2; integ++) {
-        double *a = calloc(6 * n + 1, sizeof *a), *b = calloc(6 * n + 1, sizeof *b);
-        run_dam_break(1, a, n, integ);
-        run_dam_break(2, b, n, integ);
-        assert_true(a[6 * n] > 0.0);
-        st_assert_bitwise(a, b, 6 * n + 1, integ);
-        /* and the run did something: the column has started to fall */
-        double vmax = 0;
-        for (size_t k = 0; k < n; k++)
-            vmax = fmax(vmax, hypot(a[2 * n + k], a[3 * n + k]));
-        assert_true(vmax > 0.05);
-        free(a), free(b);
-    }
-    omp_set_num_threads(2);
+    st_thread_count_bitwise(run_dam_break, st_count(&dam_spec), NULL);
 }
 
 /* The pair loop is built for two instruction sets (pair_loop.h) whose SIMD sums group terms
@@ -183,13 +167,9 @@ static void test_thread_count_bitwise(void **st)
 static void test_pair_loop_builds_agree(void **st)
 {
     (void)st;
-    tank_spec t = {0.02, 1.414, 1.6, 0.8, 0.4, 0.6, 40.0, 1000.0, 9.81, 1, "wendland", 0.02};
-    sph2d_case c;
-    assert_int_equal(tank_build(&c, &t), 0);
-    size_t n = c.n;
-    sph2d_case_free(&c);
+    const size_t n = st_count(&dam_spec);
     for (int integ = 0; integ < 2; integ++) {
-        double *ref = calloc(6 * n + 1, sizeof *ref), *b = calloc(6 * n + 1, sizeof *b);
+        double *ref = calloc(ST_STATE(n), sizeof *ref), *b = calloc(ST_STATE(n), sizeof *b);
         assert_int_equal(setenv("SPH2D_PAIR_LOOP", "base", 1), 0);
         run_dam_break(2, ref, n, integ);
         assert_int_equal(unsetenv("SPH2D_PAIR_LOOP"), 0);
@@ -204,9 +184,9 @@ static void test_pair_loop_builds_agree(void **st)
         printf("pair loop, default vs base build (%s): max |dx| %.2e m, |dv| %.2e m/s, "
                "|drho| %.2e kg/m3\n",
                integ ? "Verlet" : "symplectic", dpos, dvel, drho);
-        assert_true(dpos < 1e-9 * 0.02);     /* of dx */
-        assert_true(dvel < 1e-9 * 4.0);      /* of sqrt(g H) */
-        assert_true(drho < 1e-9 * 1000.0);   /* of rho0 */
+        assert_true(dpos < 1e-9 * 0.02);   /* of dx */
+        assert_true(dvel < 1e-9 * 4.0);    /* of sqrt(g H) */
+        assert_true(drho < 1e-9 * 1000.0); /* of rho0 */
         assert_true(fabs(ref[6 * n] - b[6 * n]) < 1e-9 * ref[6 * n]);
         free(ref), free(b);
     }

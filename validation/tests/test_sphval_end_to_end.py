@@ -42,9 +42,26 @@ def coarse_runs(tmp_path_factory):
     return _suite_runs(tmp_path_factory.mktemp("runs"), "coarse")
 
 
-def _table(runs):
+def _metrics(runs):
+    """All the runs' metrics, and the mask of the known failures' rows."""
     df = pd.concat([r.metrics for r in runs], ignore_index=True)
-    return df[metrics.COLUMNS + ["sim", "ref"]].to_string()
+    return df, df.apply(_known, axis=1).astype(bool)
+
+
+def _table(runs):
+    return _metrics(runs)[0][metrics.COLUMNS + ["sim", "ref"]].to_string()
+
+
+def _assert_only_known_failures(runs):
+    df, known = _metrics(runs)
+    bad = df[~df["passed"].astype(bool) & ~known]
+    assert bad.empty, "failing metrics:\n" + _table(runs)
+    return df, known
+
+
+def _assert_known_failures_pass(runs):
+    df, known = _metrics(runs)
+    assert df[known]["passed"].astype(bool).all(), _table(runs)
 
 
 def test_every_case_completes_at_coarse_resolution(coarse_runs):
@@ -56,21 +73,16 @@ def test_every_case_completes_at_coarse_resolution(coarse_runs):
 
 
 def test_coarse_metrics_pass(coarse_runs):
-    df = pd.concat([r.metrics for r in coarse_runs], ignore_index=True)
+    df, known = _assert_only_known_failures(coarse_runs)
     assert len(df) >= 30
-    bad = df[~df["passed"].astype(bool) & ~df.apply(_known, axis=1)]
-    assert bad.empty, "failing metrics:\n" + _table(coarse_runs)
     # the known failures are still measured (a value, not NaN): they are reported, not skipped
-    known = df[df.apply(_known, axis=1)]
-    assert len(known) >= 2 and known["value"].notna().all()
+    assert known.sum() >= 2 and df[known]["value"].notna().all()
 
 
 @pytest.mark.xfail(strict=True, reason="P1 wall pressure is 40-70% low after the first impact with dynamic "
                    "boundary particles: docs/validation.md, Known failures")
 def test_known_failures_pass_at_coarse_resolution(coarse_runs):
-    df = pd.concat([r.metrics for r in coarse_runs], ignore_index=True)
-    known = df[df.apply(_known, axis=1)]
-    assert known["passed"].astype(bool).all(), _table(coarse_runs)
+    _assert_known_failures_pass(coarse_runs)
 
 
 class _Page(html.parser.HTMLParser):
@@ -144,15 +156,11 @@ def test_default_resolution_suite_passes(default_runs):
     """What `make report` publishes (nightly: about ten minutes on two cores)."""
     for r in default_runs:
         assert r.status == "completed", (r.case, r.message)
-    df = pd.concat([r.metrics for r in default_runs], ignore_index=True)
-    bad = df[~df["passed"].astype(bool) & ~df.apply(_known, axis=1)]
-    assert bad.empty, "failing metrics:\n" + _table(default_runs)
+    _assert_only_known_failures(default_runs)
 
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="docs/validation.md, Known failures: P1 after the impact and the impact "
                    "spike, H1 after t sqrt(g/H) = 6.5, the n2 = 1 front at late times")
 def test_known_failures_pass_at_default_resolution(default_runs):
-    df = pd.concat([r.metrics for r in default_runs], ignore_index=True)
-    known = df[df.apply(_known, axis=1)]
-    assert known["passed"].astype(bool).all(), _table(default_runs)
+    _assert_known_failures_pass(default_runs)
