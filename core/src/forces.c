@@ -61,12 +61,9 @@ int sph2d_eos_update(sph2d_sim *s, sph2d_error *err)
     return SPH2D_OK;
 }
 
-/* The pair loop this process runs: the x86-64-v3 build when the CPU has it (pair_loop.h),
- * unless the environment variable SPH2D_PAIR_LOOP is "base" (for A/B runs and tests).
- * Fixed for the process, so every evaluation runs the same code.  (An x86-64-v4 build,
- * AVX-512 with 8-wide compress stores in the scan, was measured slower here: 2.33e6
- * against 2.70e6 particle-steps/s at 1 thread, best of 3 alternating runs.) */
-static sph2d_pair_loop_fn pair_loop_pick(void)
+/* (An x86-64-v4 build, AVX-512 with 8-wide compress stores in the scan, was measured slower
+ * here: 2.33e6 against 2.70e6 particle-steps/s at 1 thread, best of 3 alternating runs.) */
+sph2d_pair_loop_fn sph2d_pair_loop_select(void)
 {
     const char *want = getenv("SPH2D_PAIR_LOOP");
     if (want && strcmp(want, "base") == 0)
@@ -82,7 +79,7 @@ static sph2d_pair_loop_fn pair_loop_pick(void)
 
 const char *sph2d_pair_loop_build(void)
 {
-    return pair_loop_pick() == sph2d_pair_loop_base ? "baseline" : "x86-64-v3";
+    return sph2d_pair_loop_select() == sph2d_pair_loop_base ? "baseline" : "x86-64-v3";
 }
 
 /* Particles per work item of the pair loop: small enough that the two halves of a tank
@@ -137,7 +134,7 @@ int sph2d_forces_compute(sph2d_sim *s, sph2d_error *err)
     K.rh = s->rheo_d;
     K.rst = sph2d_instance_state(s->rheology);
     K.use_pairs = (s->caps.flags & SPH2D_RHEO_PAIR_TERMS) && K.rh->pair_terms != NULL;
-    const sph2d_pair_loop_fn run = pair_loop_pick();
+    const sph2d_pair_loop_fn run = s->pair_loop;
     int status = SPH2D_OK;
     double amax = 0.0, cmax = 0.0, vmax = 0.0, mumax = 0.0;
     const long nchunks = ((long)n + PAIR_CHUNK - 1) / PAIR_CHUNK;

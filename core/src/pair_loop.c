@@ -116,7 +116,7 @@ INLINE void fill_block(size_t m, const int32_t *restrict bj, const int32_t *rest
         bm[q] = mass[b];
         bpr[q] = pr[b];
         bvol[q] = vol[b];
-        /* F(r) from the kernel table, as sph2d_kt_interp */
+        /* F(r): sph2d_kt_interp written out, as GCC 12 vectorises this loop only so */
         double u = sqrt(r2) * inv_hdq;
         u = u < tab_n ? u : tab_n;
         int t = (int)u;

@@ -6,7 +6,7 @@
 #include "sim.h"
 
 /* What every particle's interaction needs besides the state: set once per evaluation. */
-typedef struct sph2d_force_consts {
+struct sph2d_force_consts {
     double h, eta2, gx, gy;
     double dcoef;    /* delta-SPH: 2 delta h c0 */
     double khx, khy; /* Fourtakas: -rho0 g / c0^2 (0 for Molteni) */
@@ -14,23 +14,17 @@ typedef struct sph2d_force_consts {
     int adami; /* boundary_model adami: walls without continuity */
     const sph2d_rheology_plugin *rh;
     void *rst;
-} sph2d_force_consts;
+};
 
 /* Maxima over particles for the time step: |a|^2 and |v|^2 of fluid particles, c, mu. */
-typedef struct sph2d_force_max {
+struct sph2d_force_max {
     double a2, v2, c, mu;
-} sph2d_force_max;
-
-/* The interactions of the particles at positions [i0, i1) of the grid's sorted order:
- * fills their ax, ay, drho and mumax and raises mx.  Returns SPH2D_OK, SPH2D_ERR_NOMEM or
- * the rheology plugin's status (then the range is left part done). */
-typedef int (*sph2d_pair_loop_fn)(sph2d_sim *s, int32_t i0, int32_t i1, sph2d_block_buf *buf,
-                                  const sph2d_force_consts *K, sph2d_force_max *mx);
+};
 
 /* The same source compiled for the baseline ISA and, on x86-64 with GCC, once more for
- * x86-64-v3 (AVX2, FMA) by pair_loop_v3.c: the caller picks one per process from what the
- * CPU supports, so one machine always runs the same code and results do not depend on the
- * thread count.  Sanitizer builds and -DSPH2D_NO_CLONES (A/B runs) have the baseline only. */
+ * x86-64-v3 (AVX2, FMA) by pair_loop_v3.c: a simulation picks one when it is created
+ * (sph2d_pair_loop_select), so its results do not depend on the thread count.  Sanitizer
+ * builds and -DSPH2D_NO_CLONES (A/B runs) have the baseline only. */
 int sph2d_pair_loop_base(sph2d_sim *s, int32_t i0, int32_t i1, sph2d_block_buf *buf,
                          const sph2d_force_consts *K, sph2d_force_max *mx);
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \

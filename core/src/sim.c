@@ -212,6 +212,7 @@ int sph2d_sim_create(const sph2d_case *c, sph2d_registry *r, sph2d_sim **out, sp
     s->pr = malloc(n * sizeof(double));
     s->vol = malloc(n * sizeof(double));
     s->ks = calloc(n + SPH2D_SCAN_PAD, 1);
+    s->pair_loop = sph2d_pair_loop_select();
     if (sph2d_particles_alloc(&s->pa, n) != SPH2D_OK || !s->scratch || !s->pr || !s->vol || !s->ks) {
         rc = sph2d_error_set(err, SPH2D_ERR_NOMEM, "out of memory for %zu particles", n);
         goto fail;

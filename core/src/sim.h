@@ -138,6 +138,18 @@ typedef struct sph2d_block_buf {
 } sph2d_block_buf;
 
 int sph2d_block_buf_reserve(sph2d_block_buf *b, size_t cap);
+
+/* The pair loop (pair_loop.h): the interactions of the particles at positions [i0, i1) of
+ * the grid's sorted order; fills their ax, ay, drho and mumax and raises mx.  Returns
+ * SPH2D_OK, SPH2D_ERR_NOMEM or the rheology plugin's status (then the range is part done). */
+typedef struct sph2d_force_consts sph2d_force_consts;
+typedef struct sph2d_force_max sph2d_force_max;
+typedef int (*sph2d_pair_loop_fn)(struct sph2d_sim *s, int32_t i0, int32_t i1,
+                                  sph2d_block_buf *buf, const sph2d_force_consts *K,
+                                  sph2d_force_max *mx);
+/* The build a new simulation runs: x86-64-v3 when the CPU has it, unless the environment
+ * variable SPH2D_PAIR_LOOP is "base" (A/B runs, tests). */
+sph2d_pair_loop_fn sph2d_pair_loop_select(void);
 void sph2d_block_buf_free(sph2d_block_buf *b);
 
 struct sph2d_sim {
@@ -155,6 +167,7 @@ struct sph2d_sim {
     int64_t step;
     int nthreads;            /* buffers allocated for this many threads */
     sph2d_block_buf *bufs;   /* one per thread */
+    sph2d_pair_loop_fn pair_loop; /* chosen at creation: one build for the whole run */
     double *scratch;         /* n doubles (reordering, output gathering) */
     size_t n_motions;
     sph2d_motion *motions;   /* copied from the case (owned) */

@@ -307,9 +307,9 @@ int sph2d_sim_diagnostics(sph2d_sim *s, sph2d_diagnostics *d, sph2d_error *err);
 int sph2d_sim_probes(sph2d_sim *s, double *pressure, double *height, sph2d_error *err);
 /* Provenance of the instances (valid while s lives). */
 void sph2d_sim_provenance(const sph2d_sim *s, sph2d_provenance *prov);
-/* The build of the pair loop this process runs: "x86-64-v3" or "baseline" (results agree
- * between builds to rounding, and are bitwise reproducible within one; SPH2D_PAIR_LOOP=base
- * in the environment selects the baseline). */
+/* The build of the pair loop a simulation created now runs: "x86-64-v3" or "baseline"
+ * (results agree between builds to rounding, and are bitwise reproducible within one;
+ * SPH2D_PAIR_LOOP=base in the environment selects the baseline). */
 const char *sph2d_pair_loop_build(void);
 
 /* Called at each sample of sph2d_run: time, end time, steps, the last dt. */
