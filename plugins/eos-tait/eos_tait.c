@@ -152,17 +152,20 @@ tait_int_loop(const tait_state *s, int g, size_t n, const double *restrict rho,
     long bad = 0;
     for (size_t i = 0; i < n; i++)
         bad += !tait_rho_ok(rho[i]);
-    for (size_t i = 0; i < n; i++) {
-        double sum, last;
-        double d = (rho[i] - rho0) * inv_rho0;
-        tait_int_terms(d, g, &sum, &last);
-        p[i] = b * d * sum + p0;
-    }
-    if (c)
+    if (c) /* one pass for both outputs; the terms once per particle */
         for (size_t i = 0; i < n; i++) {
             double sum, last;
-            tait_int_terms((rho[i] - rho0) * inv_rho0, g, &sum, &last);
+            double d = (rho[i] - rho0) * inv_rho0;
+            tait_int_terms(d, g, &sum, &last);
+            p[i] = b * d * sum + p0;
             c[i] = c0 * sqrt(last);
+        }
+    else
+        for (size_t i = 0; i < n; i++) {
+            double sum, last;
+            double d = (rho[i] - rho0) * inv_rho0;
+            tait_int_terms(d, g, &sum, &last);
+            p[i] = b * d * sum + p0;
         }
     return bad > 0;
 }
