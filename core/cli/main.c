@@ -25,6 +25,7 @@ static const char *const USAGE_MAIN =
     "  run CASE.h5 -o OUT.h5   run a case, writing frames and time series\n"
     "  plugins                 list the plugins found and the objects refused\n"
     "  info FILE.h5            summarise a case or output file\n"
+    "  convert OLD.h5 NEW.h5   rewrite a case file of an earlier format in the current one\n"
     "\n"
     "sph2d --version | sph2d <command> --help\n";
 
@@ -49,6 +50,13 @@ static const char *const USAGE_PLUGINS =
 static const char *const USAGE_INFO =
     "usage: sph2d info FILE.h5\n"
     "       sph2d info --parameters    the core parameters of a case file\n";
+
+static const char *const USAGE_CONVERT =
+    "usage: sph2d convert OLD.h5 NEW.h5\n"
+    "\n"
+    "Reads a case file of format 1, or one written without checksums, and writes it in the\n"
+    "current case format (checksummed metadata and datasets, fixed-length strings), which\n"
+    "`sph2d run` requires.  NEW.h5 is replaced; OLD.h5 is left as it is.\n";
 
 static int usage_error(const char *usage, const char *fmt, const char *arg)
 {
@@ -302,6 +310,30 @@ static int cmd_info(int argc, char **argv)
     return 0;
 }
 
+/* ------------------------------------------------------------------ convert */
+
+static int cmd_convert(int argc, char **argv)
+{
+    for (int k = 1; k < argc; k++) {
+        if (strcmp(argv[k], "--help") == 0 || strcmp(argv[k], "-h") == 0) {
+            printf("%s", USAGE_CONVERT);
+            return 0;
+        }
+        if (argv[k][0] == '-' && argv[k][1] != '\0')
+            return usage_error(USAGE_CONVERT, "unknown option '%s'", argv[k]);
+    }
+    if (argc != 3)
+        return usage_error(USAGE_CONVERT, "%s", "convert needs OLD.h5 and NEW.h5");
+    sph2d_error err = {0};
+    int rc = sph2d_case_convert(argv[1], argv[2], &err);
+    if (rc != SPH2D_OK) {
+        fprintf(stderr, "sph2d: %s\n", err.message);
+        return sph2d_exit_code(rc);
+    }
+    fprintf(stderr, "sph2d: %s written (case format %d)\n", argv[2], SPH2D_CASE_FORMAT_VERSION);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2)
@@ -321,5 +353,7 @@ int main(int argc, char **argv)
         return cmd_plugins(argc - 1, argv + 1);
     if (strcmp(cmd, "info") == 0)
         return cmd_info(argc - 1, argv + 1);
+    if (strcmp(cmd, "convert") == 0)
+        return cmd_convert(argc - 1, argv + 1);
     return usage_error(USAGE_MAIN, "unknown command '%s'", cmd);
 }

@@ -256,17 +256,31 @@ static hid_t open_rw(const char *path)
     return f;
 }
 
-static void put_dset(hid_t loc, const char *name, hid_t type, int rank, const hsize_t *dims,
-                     const void *buf)
+/* A dataset as a format 2 writer stores it (checked: one chunk with its Fletcher-32 checksum,
+ * when not empty) or as format 1 did (contiguous, no checksum). */
+static void put_dset_as(hid_t loc, const char *name, hid_t type, int rank, const hsize_t *dims,
+                        const void *buf, int checked)
 {
     if (H5Lexists(loc, name, H5P_DEFAULT) > 0)
         assert_true(H5Ldelete(loc, name, H5P_DEFAULT) >= 0);
     hid_t s = H5Screate_simple(rank, dims, NULL);
-    hid_t d = H5Dcreate2(loc, name, type, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t pl = H5Pcreate(H5P_DATASET_CREATE);
+    if (checked && dims[0] > 0 && (rank < 2 || dims[1] > 0)) {
+        assert_true(H5Pset_chunk(pl, rank, dims) >= 0);
+        assert_true(H5Pset_fletcher32(pl) >= 0);
+    }
+    hid_t d = H5Dcreate2(loc, name, type, s, H5P_DEFAULT, pl, H5P_DEFAULT);
     assert_true(d >= 0);
     assert_true(H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) >= 0);
     H5Dclose(d);
+    H5Pclose(pl);
     H5Sclose(s);
+}
+
+static void put_dset(hid_t loc, const char *name, hid_t type, int rank, const hsize_t *dims,
+                     const void *buf)
+{
+    put_dset_as(loc, name, type, rank, dims, buf, 1);
 }
 
 /* Creates or replaces an attribute: a scalar when n is 0, else n values. */
@@ -287,13 +301,14 @@ static void get_attr_string(hid_t loc, const char *obj, const char *name, char *
 {
     hid_t a = H5Aopen_by_name(loc, obj, name, H5P_DEFAULT, H5P_DEFAULT);
     assert_true(a >= 0);
-    hid_t t = H5Tcopy(H5T_C_S1);
-    H5Tset_size(t, H5T_VARIABLE);
-    H5Tset_cset(t, H5T_CSET_UTF8);
-    char *s = NULL;
-    assert_true(H5Aread(a, t, &s) >= 0);
-    snprintf(buf, size, "%s", s ? s : "");
-    H5free_memory(s);
+    hid_t t = H5Aget_type(a); /* fixed-length UTF-8, null-padded, as format 2 writes */
+    assert_int_equal(H5Tis_variable_str(t), 0);
+    size_t sz = H5Tget_size(t);
+    char *s = calloc(sz + 1, 1);
+    assert_non_null(s);
+    assert_true(H5Aread(a, t, s) >= 0);
+    snprintf(buf, size, "%s", s);
+    free(s);
     H5Tclose(t);
     H5Aclose(a);
 }
@@ -417,9 +432,10 @@ static void assert_contains(const char *text, const char *const *subs)
 
 /* One change to a written case file. */
 typedef enum { E_NONE, E_REMOVE_FILE, E_DEL_LINK, E_DEL_ATTR, E_NEW_GROUP, E_ATTR, E_DSET } edit_op;
-/* The stored type of the values of E_ATTR and E_DSET; T_STR is a variable-length string for
- * an attribute, fixed-length strings of strlen(s) bytes for a dataset. */
-typedef enum { T_F64, T_I64, T_I32, T_STR } edit_type;
+/* The stored type of the values of E_ATTR and E_DSET; T_STR: fixed-length strings of
+ * strlen(s) bytes (as format 2 writes them); T_VSTR: a variable-length string attribute (as
+ * format 1 did, refused now). */
+typedef enum { T_F64, T_I64, T_I32, T_STR, T_VSTR } edit_type;
 typedef struct edit_poke {
     hsize_t i;
     double v;
@@ -436,6 +452,7 @@ typedef struct file_edit {
     const double *vals;    /* or vals[i] when vals is given, */
     const edit_poke *poke; /* but poke->v at index poke->i when poke is given */
     const char *s;         /* T_STR */
+    int plain;             /* E_DSET: stored without checksum, as format 1 did */
 } file_edit;
 
 #define DEL_LINK(p) {.op = E_DEL_LINK, .path = (p)}
@@ -464,6 +481,8 @@ static void put_edit_values(hid_t f, const file_edit *ed)
     int rank = ed->dims[1] > 0 ? 2 : 1;
     hsize_t n = (ed->dims[0] ? ed->dims[0] : 1) * (rank == 2 ? ed->dims[1] : 1);
     size_t width = ed->type == T_STR ? strlen(ed->s) : 8;
+    if (ed->type == T_STR && width == 0)
+        width = 1; /* "" as its terminating byte */
     unsigned char *buf = calloc((size_t)n, width ? width : 1);
     assert_non_null(buf);
     for (hsize_t i = 0; i < n; i++) {
@@ -474,22 +493,27 @@ static void put_edit_values(hid_t f, const file_edit *ed)
             ((int64_t *)buf)[i] = (int64_t)v;
         else if (ed->type == T_I32)
             ((int32_t *)buf)[i] = (int32_t)v;
-        else
-            memcpy(buf + i * width, ed->s, width);
+        else if (ed->type == T_STR)
+            memcpy(buf + i * width, ed->s, strlen(ed->s));
     }
     const hid_t native[3] = {H5T_NATIVE_DOUBLE, H5T_NATIVE_INT64, H5T_NATIVE_INT32};
-    hid_t t = ed->type == T_STR ? H5Tcopy(H5T_C_S1) : native[ed->type];
+    int str = ed->type == T_STR || ed->type == T_VSTR;
+    hid_t t = str ? H5Tcopy(H5T_C_S1) : native[ed->type];
     const void *src = buf;
-    if (ed->type == T_STR && ed->op == E_ATTR) {
+    if (ed->type == T_VSTR) {
         H5Tset_size(t, H5T_VARIABLE);
         src = &ed->s;
-    } else if (ed->type == T_STR)
+    } else if (str) {
         H5Tset_size(t, width);
+        H5Tset_strpad(t, H5T_STR_NULLPAD);
+    }
+    if (str)
+        H5Tset_cset(t, H5T_CSET_UTF8);
     if (ed->op == E_DSET)
-        put_dset(f, ed->path, t, rank, ed->dims, src);
+        put_dset_as(f, ed->path, t, rank, ed->dims, src, !ed->plain);
     else
         put_attr(f, ed->path, ed->attr, t, ed->dims[0], src);
-    if (ed->type == T_STR)
+    if (str)
         H5Tclose(t);
     free(buf);
 }
@@ -579,7 +603,7 @@ static void test_round_trip(void **state)
     make_case(&a);
     write_case(path, &a);
     read_case(path, &b);
-    assert_int_equal(b.format_version, 1);
+    assert_int_equal(b.format_version, SPH2D_CASE_FORMAT_VERSION);
     assert_string_equal(b.title, a.title);
     assert_int_equal(b.n, a.n);
     for (size_t i = 0; i < a.n; i++) {
@@ -901,8 +925,23 @@ static const bad_input bad_inputs[] = {
     {"bad_boundary_model", "bad_boundary_model_type.h5", INPUT,
      "/parameters/boundary_model has type integer", "a string",
      .file = {ATTR("/parameters", "boundary_model", T_I64, 1)}},
-    {"format_version", "version2.h5", INPUT, "/format_version = 2", "format version 1",
-     .file = {ATTR("/", "format_version", T_I64, 2)}},
+    {"format_version", "version3.h5", INPUT, "/format_version = 3", "format version 2",
+     .file = {ATTR("/", "format_version", T_I64, 3)}},
+    {"format_version", "version1.h5", INPUT, "/format_version = 1", "`sph2d convert",
+     .file = {ATTR("/", "format_version", T_I64, 1)}},
+    /* what makes damage detectable (format 2) */
+    {"checksums", "unchecked_dset.h5", INPUT,
+     "dataset /particles/vx is stored without its Fletcher-32 checksum", "`sph2d convert",
+     .file = {{.op = E_DSET, .path = "/particles/vx", .type = T_F64, .dims = {NP}, .plain = 1}}},
+    {"checksums", "unchecked_probe.h5", INPUT,
+     "dataset /probes/height/y1 is stored without its Fletcher-32 checksum", NULL,
+     .file = {{.op = E_DSET, .path = "/probes/height/y1", .type = T_F64, .dims = {1}, .fill = 0.9,
+               .plain = 1}}},
+    {"checksums", "vlen_title.h5", INPUT, "attribute title of / holds a variable-length string",
+     "`sph2d convert", .file = {{.op = E_ATTR, .path = "/", .attr = "title", .type = T_VSTR, .s = "old"}}},
+    {"checksums", "vlen_units.h5", INPUT,
+     "attribute units of /particles/x holds a variable-length string", NULL,
+     .file = {{.op = E_ATTR, .path = "/particles/x", .attr = "units", .type = T_VSTR, .s = "m"}}},
     {"format_version", "version_missing.h5", INPUT, "missing attribute /format_version", NULL,
      .file = {DEL_ATTR("/", "format_version")}},
     {"format_version", "version_float.h5", INPUT, "/format_version has type float", NULL,
@@ -1109,6 +1148,109 @@ static void test_truncated(void **state)
     free(bytes);
 }
 
+/* A case file as format 1 wrote it: the default HDF5 format (superblock 0, no checksums),
+ * contiguous datasets and variable-length strings. */
+static void legacy_file(const char *from, const char *path)
+{
+    hid_t src = H5Fopen(from, H5F_ACC_RDONLY, H5P_DEFAULT);
+    hid_t dst = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    assert_true(src >= 0 && dst >= 0);
+    const char *groups[] = {"particles", "parameters", "plugins", "motions", "probes"};
+    for (size_t k = 0; k < sizeof groups / sizeof groups[0]; k++)
+        assert_true(H5Ocopy(src, groups[k], dst, groups[k], H5P_DEFAULT, H5P_DEFAULT) >= 0);
+    int64_t one = 1;
+    put_attr(dst, ".", "format_version", H5T_NATIVE_INT64, 0, &one);
+    hid_t vs = H5Tcopy(H5T_C_S1);
+    H5Tset_size(vs, H5T_VARIABLE);
+    H5Tset_cset(vs, H5T_CSET_UTF8);
+    const char *title = "io test case";
+    put_attr(dst, ".", "title", vs, 0, &title);
+    put_attr(dst, "plugins/eos", "id", vs, 0, &(const char *){"tait"});
+    H5Tclose(vs);
+    double x[NP];
+    hid_t g = H5Gopen2(dst, "particles", H5P_DEFAULT);
+    hid_t d = H5Dopen2(g, "x", H5P_DEFAULT);
+    assert_true(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, x) >= 0);
+    H5Dclose(d);
+    hsize_t n = NP;
+    put_dset_as(g, "x", H5T_NATIVE_DOUBLE, 1, &n, x, 0);
+    H5Gclose(g);
+    H5Fclose(dst);
+    H5Fclose(src);
+}
+
+/* A format 1 file is refused with the way out; `sph2d convert`'s function rewrites it, and
+ * the rewritten case reads back as the original. */
+static void test_legacy_convert(void **state)
+{
+    (void)state;
+    char good[4096], old[4096], conv[4096];
+    good_file(good, sizeof good, "legacy_src.h5", NULL);
+    tmp_path(old, sizeof old, "legacy.h5");
+    tmp_path(conv, sizeof conv, "legacy_converted.h5");
+    legacy_file(good, old);
+    expect_error(old, SPH2D_ERR_INPUT, "written without checksums (HDF5 superblock version 0)",
+                 "`sph2d convert");
+    sph2d_error e = {0};
+    assert_ok(sph2d_case_convert(old, conv, &e), "sph2d_case_convert", &e);
+    sph2d_case a, b;
+    read_case(good, &a);
+    read_case(conv, &b);
+    assert_string_equal(b.title, a.title);
+    assert_int_equal(b.n, a.n);
+    for (size_t i = 0; i < a.n; i++)
+        assert_true(a.x[i] == b.x[i] && a.y[i] == b.y[i] && a.rho[i] == b.rho[i] &&
+                    a.kind[i] == b.kind[i] && a.body[i] == b.body[i]);
+    assert_string_equal(b.eos.id, "tait");
+    assert_int_equal(b.n_bodies, a.n_bodies);
+    assert_int_equal(b.probes.n_pressure, 2);
+    assert_string_equal(b.probes.pname[1], "P2 (wall)");
+    sph2d_case_free(&a);
+    sph2d_case_free(&b);
+    assert_ok(sph2d_case_convert(conv, old, &e), "sph2d_case_convert again", &e); /* 2 -> 2 */
+    /* onto itself: refused, the file untouched */
+    assert_int_equal(sph2d_case_convert(old, old, &e), SPH2D_ERR_INPUT);
+    assert_non_null(strstr(e.message, "onto itself"));
+    read_case(old, &a);
+    sph2d_case_free(&a);
+    /* a file that is no case at all stays an error */
+    spill(conv, "hello", 5);
+    assert_int_equal(sph2d_case_convert(conv, good, &e), SPH2D_ERR_INPUT);
+}
+
+/* Bytes changed inside the metadata of a format 2 file: every read ends in an error (or,
+ * where a byte is not used, a case), never in a crash. */
+static void test_damaged_bytes(void **state)
+{
+    (void)state;
+    char path[4096], bad[4096];
+    good_file(path, sizeof path, "damage_src.h5", NULL);
+    tmp_path(bad, sizeof bad, "damaged.h5");
+    size_t len;
+    unsigned char *bytes = (unsigned char *)slurp(path, &len);
+    int refused = 0, tries = 0;
+    for (size_t off = 0; off < len; off += 7, tries++) {
+        bytes[off] ^= 0x5a;
+        spill(bad, bytes, len);
+        bytes[off] ^= 0x5a;
+        sph2d_case c;
+        sph2d_error e = {0};
+        int rc = sph2d_case_read(bad, &c, &e);
+        if (rc != SPH2D_OK) {
+            assert_int_equal(rc, SPH2D_ERR_INPUT);
+            assert_non_null(strstr(e.message, bad));
+            refused++;
+        } else {
+            sph2d_case_free(&c);
+        }
+    }
+    /* the checksums cover the metadata and the data: nearly every change is refused */
+    if (refused < tries * 9 / 10)
+        print_message("%d of %d damaged files refused\n", refused, tries);
+    assert_true(refused >= tries * 9 / 10);
+    free(bytes);
+}
+
 /* ------------------------------------------------------------------ output files */
 
 /* The state write_frames writes as frame k. */
@@ -1259,7 +1401,7 @@ static void test_output_complete(void **state)
     static const struct {
         const char *obj, *name;
         double want;
-    } nums[] = {{".", "format_version", 1}, {"/frames/000002", "step", 8},
+    } nums[] = {{".", "format_version", SPH2D_OUTPUT_FORMAT_VERSION}, {"/frames/000002", "step", 8},
                 {"/provenance", "threads", 3}, {"/provenance", "steps", 123},
                 {"/provenance", "wall_time_s", 4.5},
                 {"/provenance/plugins/eos", "c0", 10}, {"/provenance/parameters", "h", 0.13}};
@@ -1591,6 +1733,7 @@ int main(void)
         BAD(bad_integrator),
         BAD(bad_boundary_model),
         BAD(format_version),
+        BAD(checksums),
         BAD(plugins),
         BAD(empty_plugin_id),
         BAD(nan_x),
@@ -1607,6 +1750,8 @@ int main(void)
         T(test_check_in_memory),
         T(test_random_bytes),
         T(test_truncated),
+        T(test_legacy_convert),
+        T(test_damaged_bytes),
         T(test_output_complete),
         T(test_output_exists),
         T(test_output_unstable),

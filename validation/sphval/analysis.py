@@ -13,22 +13,37 @@ import numpy as np
 import pandas as pd
 
 
+def text(v) -> str:
+    """A string attribute or element as str: sph2d writes fixed-length UTF-8, which h5py
+    returns as bytes."""
+    if isinstance(v, np.ndarray) and v.shape == ():
+        v = v[()]
+    return v.decode("utf-8") if isinstance(v, (bytes, np.bytes_)) else str(v)
+
+
+def value(v):
+    """An attribute as a Python scalar: strings decoded, numpy scalars unwrapped."""
+    if isinstance(v, (bytes, np.bytes_, str)):
+        return text(v)
+    return v.item() if hasattr(v, "item") else v
+
+
 def _names(ds) -> List[str]:
-    return [n.decode() if isinstance(n, bytes) else str(n) for n in ds[...]]
+    return [text(n) for n in ds[...]]
 
 
 def status(out_h5: str) -> Dict[str, object]:
     """/status, /message and /provenance of an output file."""
     with h5py.File(out_h5, "r") as f:
         prov = f.get("provenance")
-        info: Dict[str, object] = {"status": str(f.attrs.get("status", "")),
-                                   "message": str(f.attrs.get("message", ""))}
+        info: Dict[str, object] = {"status": text(f.attrs.get("status", "")),
+                                   "message": text(f.attrs.get("message", ""))}
         if prov is not None:
             for k, v in prov.attrs.items():
-                info[k] = v.item() if hasattr(v, "item") else v
+                info[k] = value(v)
             plugins = {}
             for kind, g in prov.get("plugins", {}).items():
-                plugins[kind] = {k: (v.item() if hasattr(v, "item") else v) for k, v in g.attrs.items()}
+                plugins[kind] = {k: value(v) for k, v in g.attrs.items()}
             info["plugins"] = plugins
         info["frames"] = len(f["frames"]) if "frames" in f else 0
     return info

@@ -1,4 +1,8 @@
-"""Writes sph2d case files (HDF5, format version 1: docs/case-format.md) from numpy arrays."""
+"""Writes sph2d case files (HDF5, format version 2: docs/case-format.md) from numpy arrays.
+
+Format 2 is checksummed: HDF5's 1.10 file format (superblock and object headers carry
+checksums), every dataset one chunk with its Fletcher-32 checksum, strings of fixed length
+(a variable-length string is read through HDF5's global heap, which has none)."""
 
 from __future__ import annotations
 
@@ -8,7 +12,7 @@ from typing import Dict, List, Optional, Union
 import h5py
 import numpy as np
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 FLUID, BOUNDARY = 0, 1
 
 ParamValue = Union[int, float, str]
@@ -112,24 +116,60 @@ def _attr(group: h5py.Group, name: str, value: ParamValue) -> None:
     elif isinstance(value, (float, np.floating)):
         group.attrs.create(name, np.float64(value))
     elif isinstance(value, str):
-        group.attrs.create(name, value, dtype=h5py.string_dtype("utf-8"))
+        raw = value.encode("utf-8")
+        group.attrs.create(name, np.array(raw or b"\0", dtype=f"S{max(len(raw), 1)}"),
+                           dtype=h5py.string_dtype("utf-8", max(len(raw), 1)))
     else:
         raise TypeError(f"parameter {name!r}: unsupported type {type(value).__name__}")
 
 
-def _strings(values: List[str]) -> np.ndarray:
-    return np.array(values, dtype=h5py.string_dtype("utf-8"))
+def _create(path: str) -> h5py.File:
+    """A new file in the 1.10 format.  Object headers of that format record creation times
+    unless told not to: without them the same case gives the same bytes (the harness knows
+    a run's inputs by their checksum)."""
+    fapl = h5py.h5p.create(h5py.h5p.FILE_ACCESS)
+    fapl.set_libver_bounds(h5py.h5f.LIBVER_V110, h5py.h5f.LIBVER_V110)
+    fcpl = h5py.h5p.create(h5py.h5p.FILE_CREATE)
+    fcpl.set_obj_track_times(False)
+    return h5py.File(h5py.h5f.create(path.encode(), h5py.h5f.ACC_TRUNC, fcpl=fcpl, fapl=fapl))
+
+
+def _group(parent: h5py.Group, name: str) -> h5py.Group:
+    gcpl = h5py.h5p.create(h5py.h5p.GROUP_CREATE)
+    gcpl.set_obj_track_times(False)
+    return h5py.Group(h5py.h5g.create(parent.id, name.encode(), gcpl=gcpl))
+
+
+def _dataset(group: h5py.Group, name: str, data) -> h5py.Dataset:
+    """A 1-D dataset as one chunk with its Fletcher-32 checksum."""
+    data = np.asarray(data)
+    if data.size == 0:
+        return group.create_dataset(name, data=data, maxshape=(None,), chunks=(1,), fletcher32=True,
+                                    track_times=False)
+    return group.create_dataset(name, data=data, chunks=data.shape, fletcher32=True, track_times=False)
+
+
+def _strings(group: h5py.Group, name: str, values: List[str]) -> h5py.Dataset:
+    """Fixed-length UTF-8 strings, as wide as the longest."""
+    raw = [v.encode("utf-8") for v in values]
+    width = max([len(r) for r in raw] + [1])
+    dtype = h5py.string_dtype("utf-8", width)  # numpy S with h5py's mark: stored as UTF-8
+    data = np.array(raw, dtype=f"S{width}").astype(dtype)
+    if data.size == 0:
+        return group.create_dataset(name, shape=(0,), maxshape=(None,), chunks=(1,), dtype=dtype,
+                                    fletcher32=True, track_times=False)
+    return group.create_dataset(name, data=data, chunks=data.shape, fletcher32=True, track_times=False)
 
 
 def write(case: Case, path: str) -> None:
     """Writes `case` to `path` (replacing it)."""
     n = case.n
     zeros = np.zeros(n)
-    with h5py.File(path, "w") as f:
+    with _create(path) as f:
         f.attrs.create("format_version", np.int64(FORMAT_VERSION))
         if case.title:
             _attr(f, "title", case.title)
-        part = f.create_group("particles")
+        part = _group(f, "particles")
         arrays = {
             "x": np.asarray(case.x, dtype=np.float64),
             "y": np.asarray(case.y, dtype=np.float64),
@@ -145,48 +185,48 @@ def write(case: Case, path: str) -> None:
             nrm = np.asarray(case.normal, dtype=np.float64).reshape(n, 2)
             arrays["normal_x"], arrays["normal_y"] = nrm[:, 0].copy(), nrm[:, 1].copy()
         for name, arr in arrays.items():
-            ds = part.create_dataset(name, data=arr)
-            ds.attrs["units"] = PARTICLE_UNITS[name]
-        prm = f.create_group("parameters")
+            ds = _dataset(part, name, arr)
+            _attr(ds, "units", PARTICLE_UNITS[name])
+        prm = _group(f, "parameters")
         for name, value in case.parameters.items():
             _attr(prm, name, value)
-        plugins = f.create_group("plugins")
+        plugins = _group(f, "plugins")
         for kind in ("kernel", "eos", "rheology", "contact"):
             plugin = getattr(case, kind)
             if plugin is None:
                 continue
-            g = plugins.create_group(kind)
+            g = _group(plugins, kind)
             _attr(g, "id", plugin.id)
             if plugin.file:
                 _attr(g, "file", plugin.file)
             for name, value in plugin.params.items():
                 _attr(g, name, value)
         if case.bodies:
-            bg = f.create_group("bodies")
+            bg = _group(f, "bodies")
             for k, b in enumerate(case.bodies):
-                _write_body(bg.create_group(str(k)), b)
+                _write_body(_group(bg, str(k)), b)
         if case.pressure_probes or case.height_gauges:
-            pg = f.create_group("probes")
+            pg = _group(f, "probes")
             if case.pressure_probes:
-                g = pg.create_group("pressure")
+                g = _group(pg, "pressure")
                 names = list(case.pressure_probes)
-                g.create_dataset("x", data=np.array([case.pressure_probes[k][0] for k in names], float))
-                g.create_dataset("y", data=np.array([case.pressure_probes[k][1] for k in names], float))
-                g.create_dataset("name", data=_strings(names))
+                _dataset(g, "x", np.array([case.pressure_probes[k][0] for k in names], float))
+                _dataset(g, "y", np.array([case.pressure_probes[k][1] for k in names], float))
+                _strings(g, "name", names)
                 if any(len(case.pressure_probes[k]) > 2 for k in names):
-                    g.create_dataset("support", data=np.array(
+                    _dataset(g, "support", np.array(
                         [case.pressure_probes[k][2] if len(case.pressure_probes[k]) > 2 else 1.0 for k in names],
                         float))
                 if any(len(case.pressure_probes[k]) > 3 and case.pressure_probes[k][3] >= 0 for k in names):
-                    g.create_dataset("body", data=np.array(
+                    _dataset(g, "body", np.array(
                         [case.pressure_probes[k][3] if len(case.pressure_probes[k]) > 3 else -1 for k in names],
                         np.int32))
             if case.height_gauges:
-                g = pg.create_group("height")
+                g = _group(pg, "height")
                 names = list(case.height_gauges)
                 for i, key in enumerate(("x", "y0", "y1")):
-                    g.create_dataset(key, data=np.array([case.height_gauges[k][i] for k in names], float))
-                g.create_dataset("name", data=_strings(names))
+                    _dataset(g, key, np.array([case.height_gauges[k][i] for k in names], float))
+                _strings(g, "name", names)
 
 
 def _write_body(g: h5py.Group, b: Body) -> None:
@@ -205,15 +245,15 @@ def _write_body(g: h5py.Group, b: Body) -> None:
         _attr(g, "fixed", int(b.fixed))
     else:
         _attr(g, "interpolation", b.interpolation)
-        g.create_dataset("t", data=np.asarray(b.t, dtype=np.float64))
-        g.create_dataset("vx", data=np.asarray(b.series_vx, dtype=np.float64))
-        g.create_dataset("vy", data=np.asarray(b.series_vy, dtype=np.float64))
+        _dataset(g, "t", np.asarray(b.t, dtype=np.float64))
+        _dataset(g, "vx", np.asarray(b.series_vx, dtype=np.float64))
+        _dataset(g, "vy", np.asarray(b.series_vy, dtype=np.float64))
         if b.series_omega is not None:
-            g.create_dataset("omega", data=np.asarray(b.series_omega, dtype=np.float64))
+            _dataset(g, "omega", np.asarray(b.series_omega, dtype=np.float64))
     if b.outline is not None:
         o = np.asarray(b.outline, dtype=np.float64).reshape(-1, 2)
-        g.create_dataset("outline_x", data=o[:, 0].copy())
-        g.create_dataset("outline_y", data=o[:, 1].copy())
+        _dataset(g, "outline_x", o[:, 0].copy())
+        _dataset(g, "outline_y", o[:, 1].copy())
         _attr(g, "outline_support", float(b.outline_support))
         _attr(g, "outline_inset", float(b.outline_inset))
 

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from sphval import casefile
+from sphval.analysis import text
 
 
 def small_dam_break(dx=0.02, t_end=0.2, **overrides) -> casefile.Case:
@@ -61,7 +62,7 @@ def test_dam_break_runs_end_to_end(sph2d, case_file, tmp_path):
     r = run(sph2d, "run", str(case_file), "-o", str(out), "--threads", "2")
     assert r.returncode == 0, r.stderr
     with h5py.File(out, "r") as f:
-        assert f.attrs["status"] == "completed"
+        assert text(f.attrs["status"]) == "completed"
         frames = sorted(f["frames"])
         assert len(frames) >= 5
         times = [f["frames"][k].attrs["time"] for k in frames]
@@ -79,8 +80,8 @@ def test_dam_break_runs_end_to_end(sph2d, case_file, tmp_path):
         assert f["series/probes/pressure"].shape == (d["time"].shape[0], 1)
         assert f["series/probes/height"].shape == (d["time"].shape[0], 1)
         prov = f["provenance"]
-        assert prov.attrs["sph2d_version"] and prov.attrs["abi_version"] == "1.1"
-        assert prov["plugins/eos"].attrs["id"] == "tait"
+        assert text(prov.attrs["sph2d_version"]) and text(prov.attrs["abi_version"]) == "1.1"
+        assert text(prov["plugins/eos"].attrs["id"]) == "tait"
         assert prov["plugins/eos"].attrs["gamma"] == 7.0  # the default, recorded
     xdmf = out.with_suffix(".xdmf")
     root = ET.parse(xdmf).getroot()
@@ -127,8 +128,8 @@ def test_instability_exit_3_keeps_a_valid_file(sph2d, tmp_path):
     assert r.returncode == 3, r.stderr
     assert "instability at step" in r.stderr and "particle" in r.stderr
     with h5py.File(out, "r") as f:
-        assert f.attrs["status"] == "unstable"
-        assert "instability" in f.attrs["message"]
+        assert text(f.attrs["status"]) == "unstable"
+        assert "instability" in text(f.attrs["message"])
         assert len(f["frames"]) >= 1
         f["frames/000000/x"][...]
 
@@ -154,7 +155,7 @@ def test_signal_stops_cleanly(sph2d, tmp_path, sig, code, status):
     _, err = p.communicate(timeout=60)
     assert p.returncode == code, err
     with h5py.File(out, "r") as f:
-        assert f.attrs["status"] == status
+        assert text(f.attrs["status"]) == status
         assert len(f["frames"]) >= 2
 
 
@@ -184,3 +185,38 @@ def test_help_and_version(sph2d, cmd):
     assert r.returncode == 0 and "usage" in r.stdout
     r = run(sph2d, *cmd, "--version")
     assert r.returncode == 0 and "sph2d" in r.stdout
+
+
+def test_case_files_are_checksummed_and_format_1_is_converted(sph2d, case_file, tmp_path):
+    """sphval writes case format 2 (superblock 3, every dataset checksummed, fixed-length
+    strings); a file as format 1 wrote it is refused with the way out, which works."""
+    with open(case_file, "rb") as fh:
+        assert fh.read(9)[8] == 3
+    with h5py.File(case_file, "r") as f:
+        assert f.attrs["format_version"] == 2
+        for name in ("x", "kind"):
+            assert f["particles"][name].fletcher32
+        assert f["plugins/eos"].attrs.get_id("id").get_type().is_variable_str() is False
+    old = tmp_path / "format1.h5"
+    with h5py.File(case_file, "r") as src, h5py.File(old, "w") as dst:  # h5py's defaults
+        for g in src:
+            src.copy(src[g], dst, name=g)
+        dst.attrs["format_version"] = 1
+        dst.attrs["title"] = "written as format 1 did"  # a variable-length string
+        x = src["particles/x"][...]
+        del dst["particles/x"]
+        dst["particles"].create_dataset("x", data=x)  # contiguous, no checksum
+    r = run(sph2d, "run", str(old), "-o", str(tmp_path / "o.h5"), "--quiet")
+    assert r.returncode == 2 and "written without checksums" in r.stderr, r.stderr
+    assert f"sph2d convert {old} NEW.h5" in r.stderr
+    assert not (tmp_path / "o.h5").exists()
+    new = tmp_path / "format2.h5"
+    r = run(sph2d, "convert", str(old), str(new))
+    assert r.returncode == 0, r.stderr
+    r = run(sph2d, "run", str(new), "-o", str(tmp_path / "o.h5"), "--quiet", "--max-steps", "3")
+    assert r.returncode == 0, r.stderr
+    with h5py.File(new, "r") as f:
+        assert text(f.attrs["title"]) == "written as format 1 did"
+        assert np.array_equal(f["particles/x"][...], x) and f["particles/x"].fletcher32
+    r = run(sph2d, "convert", str(new))
+    assert r.returncode == 2 and "usage: sph2d convert" in r.stderr

@@ -13,8 +13,8 @@ extern "C" {
 #endif
 
 #define SPH2D_VERSION "0.1.0"
-#define SPH2D_CASE_FORMAT_VERSION 1   /* /format_version of the case files this core reads */
-#define SPH2D_OUTPUT_FORMAT_VERSION 1 /* /format_version of the output files it writes */
+#define SPH2D_CASE_FORMAT_VERSION 2   /* /format_version of the case files this core reads */
+#define SPH2D_OUTPUT_FORMAT_VERSION 2 /* /format_version of the output files it writes */
 
 /* ------------------------------------------------------------------ errors */
 
@@ -248,6 +248,9 @@ int sph2d_case_read(const char *path, sph2d_case *c, sph2d_error *err);
 int sph2d_case_check(const sph2d_case *c, const char *where, sph2d_error *err);
 /* Writes a case file (tests, benchmark). */
 int sph2d_case_write(const char *path, const sph2d_case *c, sph2d_error *err);
+/* Rewrites a case file of an earlier format, or one written without checksums, in the
+ * current format (`sph2d convert`); exit-code statuses as sph2d_case_read. */
+int sph2d_case_convert(const char *in, const char *out, sph2d_error *err);
 /* Prints a summary of a case or output file (what `sph2d info` shows). */
 int sph2d_file_info(const char *path, FILE *out, sph2d_error *err);
 

@@ -217,6 +217,43 @@ long rd_group_index(const char *name, size_t n)
 
 /* ------------------------------------------------------------------ root */
 
+/* How a file of case format 1, or one without checksums, is made readable again. */
+static int rd_convert_hint(const rd *r, const char *why)
+{
+    return rd_bad(r, "%s: case format %d checksums the file's metadata and datasets so that a "
+                     "damaged file is refused before it is read; rewrite it with `sph2d convert "
+                     "%s NEW.h5` (or build it again with sphval build)",
+                  why, SPH2D_CASE_FORMAT_VERSION, r->path);
+}
+
+/* Before HDF5 parses anything: the superblock must be one that carries a checksum. */
+static int check_superblock(const rd *r)
+{
+    int v = sph2d_h5_superblock_version(r->path);
+    if (v < 0 || v >= 2)
+        return SPH2D_OK; /* no signature: sph2d_h5_open_read says "not an HDF5 file" */
+    char why[128];
+    snprintf(why, sizeof why, "written without checksums (HDF5 superblock version %d)", v);
+    return rd_convert_hint(r, why);
+}
+
+/* After opening: every dataset checksummed, no variable-length string anywhere. */
+static int check_stored(const rd *r, hid_t file)
+{
+    char what[1100], why[1300];
+    int code = sph2d_h5_check_stored(file, what, sizeof what);
+    if (code == SPH2D_H5_OK)
+        return SPH2D_OK;
+    if (code == SPH2D_H5_UNCHECKED)
+        snprintf(why, sizeof why, "%s is stored without its Fletcher-32 checksum", what);
+    else if (code == SPH2D_H5_VARIABLE)
+        snprintf(why, sizeof why, "%s holds a variable-length string (read through HDF5's "
+                                  "global heap, which has no checksum)", what);
+    else
+        return rd_bad(r, "%s cannot be read (damaged file?)", what);
+    return rd_convert_hint(r, why);
+}
+
 static int read_root(const rd *r, hid_t file, sph2d_case *c)
 {
     H5T_class_t cls;
@@ -233,10 +270,12 @@ static int read_root(const rd *r, hid_t file, sph2d_case *c)
         rc = sph2d_h5_attr_int64(file, "format_version", &v);
     if (rc != SPH2D_H5_OK)
         return rd_h5bad(r, rc, "attribute", "/format_version", "an integer");
-    if (v != SPH2D_CASE_FORMAT_VERSION)
+    if (v == 1 && !r->legacy)
+        return rd_convert_hint(r, "/format_version = 1");
+    if (v != SPH2D_CASE_FORMAT_VERSION && !(v == 1 && r->legacy))
         return rd_bad(r, "/format_version = %" PRId64 ": this sph2d reads format version %d", v,
                    SPH2D_CASE_FORMAT_VERSION);
-    c->format_version = (int)v;
+    c->format_version = SPH2D_CASE_FORMAT_VERSION; /* in memory, a case is of the current format */
     rc = sph2d_h5_attr_string(file, "title", &c->title);
     if (rc != SPH2D_H5_OK && rc != SPH2D_H5_MISSING)
         return rd_h5bad(r, rc, "attribute", "/title", "a string");
@@ -642,27 +681,26 @@ static int read_probes(const rd *r, hid_t file, sph2d_case *c)
 
 /* ------------------------------------------------------------------ entry point */
 
-/* Reads a case file into c (which need not be initialised: it is overwritten, so a case
- * holding data must be freed first).  Structural problems (missing, unknown or mistyped
- * fields, parameter bounds) are found here, the physical ones by sph2d_case_check, called
- * last.  On success the caller owns c and releases it with sph2d_case_free; on any error c
- * is left freed (zeroed), so the caller need not clean up. */
-int sph2d_case_read(const char *path, sph2d_case *c, sph2d_error *err)
+static int read_case(const char *path, sph2d_case *c, int legacy, sph2d_error *err)
 {
     sph2d_h5_quiet q;
     sph2d_h5_quiet_begin(&q);
-    rd r = {path ? path : "(null)", err};
+    rd r = {path ? path : "(null)", err, legacy};
     hid_t file = H5I_INVALID_HID;
     int rc = sph2d_case_init(c);
     if (rc != SPH2D_OK)
         rc = rd_nomem(&r, "the case");
     else if (path == NULL)
         rc = sph2d_error_set(err, SPH2D_ERR_IO, "no case file given");
-    else
+    else if (!legacy && (rc = check_superblock(&r)) == SPH2D_OK)
+        rc = sph2d_h5_open_read(path, 0, &file, err);
+    else if (legacy)
         rc = sph2d_h5_open_read(path, 0, &file, err);
     if (rc == SPH2D_OK) {
-        /* the version first: a file of another version may differ in everything else */
-        if ((rc = read_root(&r, file, c)) == SPH2D_OK && (rc = read_particles(&r, file, c)) == SPH2D_OK &&
+        /* the checksums first, then the version: a file of another version may differ in
+         * everything else */
+        if ((legacy || (rc = check_stored(&r, file)) == SPH2D_OK) &&
+            (rc = read_root(&r, file, c)) == SPH2D_OK && (rc = read_particles(&r, file, c)) == SPH2D_OK &&
             (rc = read_parameters(&r, file, c)) == SPH2D_OK && (rc = read_plugins(&r, file, c)) == SPH2D_OK &&
             (rc = rd_bodies(&r, file, c)) == SPH2D_OK)
             rc = read_probes(&r, file, c);
@@ -676,5 +714,40 @@ int sph2d_case_read(const char *path, sph2d_case *c, sph2d_error *err)
     if (rc != SPH2D_OK)
         sph2d_case_free(c);
     sph2d_h5_quiet_end(&q);
+    return rc;
+}
+
+/* Reads a case file into c (which need not be initialised: it is overwritten, so a case
+ * holding data must be freed first).  The file must carry its checksums (case format 2);
+ * structural problems (missing, unknown or mistyped fields, parameter bounds) are found here,
+ * the physical ones by sph2d_case_check, called last.  On success the caller owns c and
+ * releases it with sph2d_case_free; on any error c is left freed (zeroed), so the caller need
+ * not clean up. */
+int sph2d_case_read(const char *path, sph2d_case *c, sph2d_error *err)
+{
+    return read_case(path, c, 0, err);
+}
+
+/* Reads a case file of format 1 or 2, with or without checksums, and writes it to `out` in
+ * the current format (refusing to replace `in` itself). */
+int sph2d_case_convert(const char *in, const char *out, sph2d_error *err)
+{
+    if (in == NULL || out == NULL)
+        return sph2d_error_set(err, SPH2D_ERR_INPUT, "sph2d_case_convert: no %s file",
+                               in ? "output" : "input");
+    char *a = realpath(in, NULL), *b = realpath(out, NULL);
+    int same = a && b && strcmp(a, b) == 0;
+    free(a);
+    free(b);
+    if (same)
+        return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: converting a file onto itself: give "
+                               "another output file", out);
+    sph2d_case c;
+    int rc = read_case(in, &c, 1, err);
+    if (rc != SPH2D_OK)
+        return rc;
+    c.format_version = SPH2D_CASE_FORMAT_VERSION;
+    rc = sph2d_case_write(out, &c, err);
+    sph2d_case_free(&c);
     return rc;
 }

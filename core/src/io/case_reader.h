@@ -12,6 +12,7 @@
 typedef struct rd {
     const char *path; /* prefixes every message */
     sph2d_error *err;
+    int legacy;       /* sph2d_case_convert: format 1 and files without checksums are read */
 } rd;
 
 /* SPH2D_ERR_INPUT with "path: message". */

@@ -1,123 +1,9 @@
-/* Writing of case files (docs/case-format.md) and the HDF5 write helpers. */
+/* Writing of case files (docs/case-format.md, format version 2: checksummed). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "h5io.h"
-
-/* ================================================================== HDF5 write helpers */
-
-/* Variable-length UTF-8: what h5py writes for str, so Python tools read plain strings. */
-static hid_t vstr_type(void)
-{
-    hid_t t = H5Tcopy(H5T_C_S1);
-    if (t < 0)
-        return t;
-    if (H5Tset_size(t, H5T_VARIABLE) < 0 || H5Tset_cset(t, H5T_CSET_UTF8) < 0) {
-        H5Tclose(t);
-        return H5I_INVALID_HID;
-    }
-    return t;
-}
-
-/* Creates scalar attribute `name` (replacing an existing one) and writes *buf. */
-static int write_attr(hid_t obj, const char *name, hid_t filetype, hid_t memtype, const void *buf)
-{
-    htri_t ex = H5Aexists(obj, name);
-    if (ex < 0 || (ex > 0 && H5Adelete(obj, name) < 0))
-        return -1;
-    hid_t s = H5Screate(H5S_SCALAR);
-    if (s < 0)
-        return -1;
-    hid_t a = H5Acreate2(obj, name, filetype, s, H5P_DEFAULT, H5P_DEFAULT);
-    H5Sclose(s);
-    if (a < 0)
-        return -1;
-    herr_t st = H5Awrite(a, memtype, buf);
-    if (H5Aclose(a) < 0)
-        st = -1;
-    return st < 0 ? -1 : 0;
-}
-
-int sph2d_h5_write_attr_string(hid_t obj, const char *name, const char *v)
-{
-    hid_t t = vstr_type();
-    if (t < 0)
-        return -1;
-    const char *s = v ? v : "";
-    int rc = write_attr(obj, name, t, t, &s);
-    H5Tclose(t);
-    return rc;
-}
-
-int sph2d_h5_write_attr_double(hid_t obj, const char *name, double v)
-{
-    return write_attr(obj, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &v);
-}
-
-int sph2d_h5_write_attr_int64(hid_t obj, const char *name, int64_t v)
-{
-    return write_attr(obj, name, H5T_STD_I64LE, H5T_NATIVE_INT64, &v);
-}
-
-int sph2d_h5_write_paramset(hid_t obj, const sph2d_paramset *ps)
-{
-    for (size_t k = 0; k < sph2d_paramset_count(ps); k++) {
-        const char *nm = sph2d_paramset_name(ps, k);
-        int rc;
-        switch (sph2d_paramset_type(ps, k)) {
-        case SPH2D_PARAM_INT: rc = sph2d_h5_write_attr_int64(obj, nm, sph2d_paramset_get_int(ps, k)); break;
-        case SPH2D_PARAM_STRING:
-            rc = sph2d_h5_write_attr_string(obj, nm, sph2d_paramset_get_string(ps, k));
-            break;
-        default: rc = sph2d_h5_write_attr_double(obj, nm, sph2d_paramset_get_double(ps, k)); break;
-        }
-        if (rc != 0)
-            return -1;
-    }
-    return 0;
-}
-
-int sph2d_h5_write_dset(hid_t loc, const char *name, hid_t filetype, hid_t memtype, size_t n,
-                        const void *buf, const char *units, const char *description)
-{
-    hsize_t dims[1] = {(hsize_t)n};
-    hid_t s = H5Screate_simple(1, dims, NULL);
-    if (s < 0)
-        return -1;
-    hid_t d = H5Dcreate2(loc, name, filetype, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-    H5Sclose(s);
-    if (d < 0)
-        return -1;
-    int rc = 0;
-    if (n > 0 && (buf == NULL || H5Dwrite(d, memtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0))
-        rc = -1;
-    if (rc == 0 && units != NULL && sph2d_h5_write_attr_string(d, "units", units) < 0)
-        rc = -1;
-    if (rc == 0 && description != NULL && sph2d_h5_write_attr_string(d, "description", description) < 0)
-        rc = -1;
-    if (H5Dclose(d) < 0)
-        rc = -1;
-    return rc;
-}
-
-int sph2d_h5_write_dset_strings(hid_t loc, const char *name, size_t n, char *const *v,
-                                const char *description)
-{
-    hid_t t = vstr_type();
-    if (t < 0)
-        return -1;
-    const char **tmp = calloc(n ? n : 1, sizeof *tmp);
-    int rc = -1;
-    if (tmp != NULL) {
-        for (size_t i = 0; i < n; i++)
-            tmp[i] = (v && v[i]) ? v[i] : "";
-        rc = sph2d_h5_write_dset(loc, name, t, t, n, tmp, "", description);
-    }
-    free(tmp);
-    H5Tclose(t);
-    return rc;
-}
 
 /* ================================================================== case writer */
 
@@ -131,14 +17,9 @@ static int wfail(const wr *w, const char *what)
     return sph2d_error_set(w->err, SPH2D_ERR_IO, "%s: cannot write %s", w->path, what);
 }
 
-static hid_t new_group(hid_t loc, const char *name)
-{
-    return H5Gcreate2(loc, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-}
-
 static int write_particles(const wr *w, hid_t file, const sph2d_case *c)
 {
-    hid_t g = new_group(file, "particles");
+    hid_t g = sph2d_h5_new_group(file, "particles");
     if (g < 0)
         return wfail(w, "/particles");
     const char *names[6] = {"x", "y", "vx", "vy", "rho", "mass"};
@@ -222,7 +103,7 @@ int sph2d_h5_write_core_params(hid_t g, const sph2d_params *p, int with_units)
 
 static int write_parameters(const wr *w, hid_t file, const sph2d_params *p)
 {
-    hid_t g = new_group(file, "parameters");
+    hid_t g = sph2d_h5_new_group(file, "parameters");
     if (g < 0)
         return wfail(w, "/parameters");
     int rc = SPH2D_OK;
@@ -234,7 +115,7 @@ static int write_parameters(const wr *w, hid_t file, const sph2d_params *p)
 
 static int write_plugins(const wr *w, hid_t file, const sph2d_case *c)
 {
-    hid_t g = new_group(file, "plugins");
+    hid_t g = sph2d_h5_new_group(file, "plugins");
     if (g < 0)
         return wfail(w, "/plugins");
     const sph2d_plugin_choice *ch[4] = {&c->kernel, &c->eos, &c->rheology, &c->contact};
@@ -245,7 +126,7 @@ static int write_plugins(const wr *w, hid_t file, const sph2d_case *c)
             continue; /* contact is optional: no id, no group */
         char what[64];
         snprintf(what, sizeof what, "/plugins/%s", kinds[k]);
-        hid_t pg = new_group(g, kinds[k]);
+        hid_t pg = sph2d_h5_new_group(g, kinds[k]);
         if (pg < 0 || sph2d_h5_write_attr_string(pg, "id", ch[k]->id) < 0 ||
             (ch[k]->file && sph2d_h5_write_attr_string(pg, "file", ch[k]->file) < 0) ||
             sph2d_h5_write_paramset(pg, ch[k]->params) < 0)
@@ -321,7 +202,7 @@ static int write_bodies(const wr *w, hid_t file, const sph2d_case *c)
         return sph2d_error_set(w->err, SPH2D_ERR_INPUT, "%s: n_bodies = %zu but no bodies",
                                w->path, c->n_bodies);
     const char *gname = c->legacy_motions ? "motions" : "bodies";
-    hid_t g = new_group(file, gname);
+    hid_t g = sph2d_h5_new_group(file, gname);
     if (g < 0)
         return wfail(w, c->legacy_motions ? "/motions" : "/bodies");
     int rc = SPH2D_OK;
@@ -330,7 +211,7 @@ static int write_bodies(const wr *w, hid_t file, const sph2d_case *c)
         char name[32], what[64];
         snprintf(name, sizeof name, "%zu", m);
         snprintf(what, sizeof what, "/%s/%zu", gname, m);
-        hid_t mg = new_group(g, name);
+        hid_t mg = sph2d_h5_new_group(g, name);
         int bad = mg < 0;
         if (!bad && c->legacy_motions)
             bad = write_series(mg, b) < 0 || sph2d_h5_write_attr_double(mg, "cx", b->cx) < 0 ||
@@ -350,12 +231,12 @@ static int write_probes(const wr *w, hid_t file, const sph2d_probes *pr)
 {
     if (pr->n_pressure == 0 && pr->n_height == 0)
         return SPH2D_OK;
-    hid_t g = new_group(file, "probes");
+    hid_t g = sph2d_h5_new_group(file, "probes");
     if (g < 0)
         return wfail(w, "/probes");
     int rc = SPH2D_OK;
     if (pr->n_pressure > 0) {
-        hid_t sg = new_group(g, "pressure");
+        hid_t sg = sph2d_h5_new_group(g, "pressure");
         if (sg < 0 ||
             sph2d_h5_write_dset(sg, "x", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, pr->n_pressure, pr->px,
                                 "m", "pressure probe x") < 0 ||
@@ -374,7 +255,7 @@ static int write_probes(const wr *w, hid_t file, const sph2d_probes *pr)
             H5Gclose(sg);
     }
     if (rc == SPH2D_OK && pr->n_height > 0) {
-        hid_t sg = new_group(g, "height");
+        hid_t sg = sph2d_h5_new_group(g, "height");
         if (sg < 0 ||
             sph2d_h5_write_dset(sg, "x", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, pr->n_height, pr->hx,
                                 "m", "height gauge abscissa") < 0 ||
@@ -407,7 +288,7 @@ int sph2d_case_write(const char *path, const sph2d_case *c, sph2d_error *err)
     sph2d_h5_quiet_begin(&q);
     wr w = {path, err};
     int rc = SPH2D_OK;
-    hid_t file = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t file = sph2d_h5_create(path, H5F_ACC_TRUNC, SPH2D_H5_LAYOUT_CASE);
     if (file < 0) {
         rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot create", path);
     } else {

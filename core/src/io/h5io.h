@@ -14,7 +14,9 @@ enum {
     SPH2D_H5_TYPE = 2,    /* wrong object kind or datatype class */
     SPH2D_H5_SHAPE = 3,   /* wrong number of values */
     SPH2D_H5_FAIL = 4,    /* HDF5 refused (damaged file) */
-    SPH2D_H5_NOMEM = 5
+    SPH2D_H5_NOMEM = 5,
+    SPH2D_H5_UNCHECKED = 6, /* a dataset stored without its Fletcher-32 checksum */
+    SPH2D_H5_VARIABLE = 7   /* variable-length data (strings), read through the global heap */
 };
 
 /* HDF5 prints its error stack to stderr by default; the core reports its own messages,
@@ -82,9 +84,30 @@ int sph2d_h5_dset_read_strings(hid_t loc, const char *name, size_t n, char **out
 /* A printable name of a datatype class ("integer", "float", "string", ...). */
 const char *sph2d_h5_class_name(H5T_class_t cls);
 
-/* ---- writing (core/src/case_write.c); 0 or -1 */
+/* ---- integrity (h5_integrity.c) */
 
-/* Creates or replaces a scalar attribute. */
+/* The HDF5 superblock version of the file at path, read from its bytes without HDF5 (so
+ * that nothing of a damaged file is parsed): 2 and 3 carry a checksum; -1 when the file
+ * cannot be read or has no HDF5 signature. */
+int sph2d_h5_superblock_version(const char *path);
+/* Walks every object of an open file: SPH2D_H5_OK when every dataset carries a Fletcher-32
+ * checksum and no dataset or attribute holds variable-length data; else SPH2D_H5_UNCHECKED,
+ * SPH2D_H5_VARIABLE or SPH2D_H5_FAIL with `what` naming the object ("dataset /particles/x",
+ * "attribute title of /"). */
+int sph2d_h5_check_stored(hid_t file, char *what, size_t size);
+
+/* ---- writing (h5_write.c); 0 or -1 */
+
+/* The two layouts of sph2d_h5_create (h5_write.c says why they differ). */
+enum { SPH2D_H5_LAYOUT_CASE = 0, SPH2D_H5_LAYOUT_OUTPUT = 1 };
+/* H5Fcreate (flags H5F_ACC_TRUNC or _EXCL) in the checksummed format of `layout`. */
+hid_t sph2d_h5_create(const char *path, unsigned flags, int layout);
+/* A group, without the creation time a 1.8 or 1.10 object header would record. */
+hid_t sph2d_h5_new_group(hid_t loc, const char *name);
+/* A dataset creation list: chunks of `chunk` with the Fletcher-32 filter, no times. */
+hid_t sph2d_h5_checked_dcpl(int rank, const hsize_t *chunk);
+
+/* Creates or replaces a scalar attribute (strings: fixed-length UTF-8). */
 int sph2d_h5_write_attr_string(hid_t obj, const char *name, const char *v);
 int sph2d_h5_write_attr_double(hid_t obj, const char *name, double v);
 int sph2d_h5_write_attr_int64(hid_t obj, const char *name, int64_t v);
@@ -93,10 +116,12 @@ int sph2d_h5_write_paramset(hid_t obj, const sph2d_paramset *ps);
 /* Every core parameter as a typed attribute (string enums by name), and with with_units
  * a `units:<name>` string attribute each; -1 also for an enum index out of range. */
 int sph2d_h5_write_core_params(hid_t g, const sph2d_params *p, int with_units);
-/* A 1-D contiguous dataset of n values with `units` (and `description` when non-NULL). */
+/* A 1-D dataset of n values, one checksummed chunk, with `units` (and `description` when
+ * non-NULL). */
 int sph2d_h5_write_dset(hid_t loc, const char *name, hid_t filetype, hid_t memtype, size_t n,
                         const void *buf, const char *units, const char *description);
-/* A 1-D dataset of n variable-length UTF-8 strings (NULL entries written as ""). */
+/* A 1-D dataset of n fixed-length UTF-8 strings, as wide as the longest (NULL entries
+ * written as ""). */
 int sph2d_h5_write_dset_strings(hid_t loc, const char *name, size_t n, char *const *v,
                                 const char *description);
 

@@ -211,11 +211,6 @@ static int write_xdmf(const sph2d_output *o, sph2d_error *err)
 
 /* ------------------------------------------------------------------ open */
 
-static hid_t new_group(hid_t loc, const char *name)
-{
-    return H5Gcreate2(loc, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-}
-
 static int describe(hid_t d, const char *units, const char *description)
 {
     return sph2d_h5_write_attr_string(d, "units", units) < 0 ||
@@ -233,9 +228,9 @@ static hid_t new_series(hid_t g, const char *name, hid_t ftype, int rank, size_t
     hsize_t maxd[2] = {H5S_UNLIMITED, ncol ? ncol : H5S_UNLIMITED};
     hsize_t chunk[2] = {rank == 1 ? SERIES_CHUNK : PROBE_CHUNK, ncol ? ncol : 1};
     hid_t s = H5Screate_simple(rank, dims, maxd);
-    hid_t pl = H5Pcreate(H5P_DATASET_CREATE);
+    hid_t pl = sph2d_h5_checked_dcpl(rank, chunk);
     hid_t d = H5I_INVALID_HID;
-    if (s >= 0 && pl >= 0 && H5Pset_chunk(pl, rank, chunk) >= 0)
+    if (s >= 0 && pl >= 0)
         d = H5Dcreate2(g, name, ftype, s, H5P_DEFAULT, pl, H5P_DEFAULT);
     if (s >= 0)
         H5Sclose(s);
@@ -259,7 +254,7 @@ static void utc_now(char buf[32])
 static int write_provenance(sph2d_output *o, const sph2d_case *c, const sph2d_provenance *prov,
                             sph2d_error *err)
 {
-    hid_t g = new_group(o->file, "provenance");
+    hid_t g = sph2d_h5_new_group(o->file, "provenance");
     if (g < 0)
         return io_fail(o, err, "/provenance");
     char abi[32], started[32];
@@ -277,7 +272,7 @@ static int write_provenance(sph2d_output *o, const sph2d_case *c, const sph2d_pr
         sph2d_h5_write_attr_double(g, "wall_time_s", 0.0) < 0 ||
         sph2d_h5_write_attr_int64(g, "steps", 0) < 0)
         rc = io_fail(o, err, "/provenance");
-    hid_t pg = rc == SPH2D_OK ? new_group(g, "plugins") : H5I_INVALID_HID;
+    hid_t pg = rc == SPH2D_OK ? sph2d_h5_new_group(g, "plugins") : H5I_INVALID_HID;
     if (rc == SPH2D_OK && pg < 0)
         rc = io_fail(o, err, "/provenance/plugins");
     size_t np = prov ? prov->n_plugins : 0;
@@ -289,7 +284,7 @@ static int write_provenance(sph2d_output *o, const sph2d_case *c, const sph2d_pr
             continue;
         char what[128];
         snprintf(what, sizeof what, "/provenance/plugins/%s", pp->kind);
-        hid_t kg = new_group(pg, pp->kind);
+        hid_t kg = sph2d_h5_new_group(pg, pp->kind);
         if (kg < 0 || sph2d_h5_write_attr_string(kg, "id", pp->id) < 0 ||
             sph2d_h5_write_attr_string(kg, "version", pp->version) < 0 ||
             sph2d_h5_write_attr_string(kg, "file", pp->file) < 0 ||
@@ -300,7 +295,7 @@ static int write_provenance(sph2d_output *o, const sph2d_case *c, const sph2d_pr
     }
     if (pg >= 0)
         H5Gclose(pg);
-    hid_t parg = rc == SPH2D_OK ? new_group(g, "parameters") : H5I_INVALID_HID;
+    hid_t parg = rc == SPH2D_OK ? sph2d_h5_new_group(g, "parameters") : H5I_INVALID_HID;
     if (rc == SPH2D_OK && (parg < 0 || sph2d_h5_write_core_params(parg, &c->params, 1) < 0))
         rc = io_fail(o, err, "/provenance/parameters");
     if (parg >= 0)
@@ -338,7 +333,7 @@ static int write_probe_columns(hid_t pg, const sph2d_probes *pr)
 /* /series/bodies: the names, then one growable series per field. */
 static int write_body_series(sph2d_output *o, hid_t s, const sph2d_case *c, sph2d_error *err)
 {
-    hid_t bg = new_group(s, "bodies");
+    hid_t bg = sph2d_h5_new_group(s, "bodies");
     if (bg < 0)
         return io_fail(o, err, "/series/bodies");
     int rc = SPH2D_OK;
@@ -363,9 +358,9 @@ static int write_body_series(sph2d_output *o, hid_t s, const sph2d_case *c, sph2
 
 static int write_series(sph2d_output *o, const sph2d_case *c, sph2d_error *err)
 {
-    hid_t s = new_group(o->file, "series");
-    hid_t dg = s >= 0 ? new_group(s, "diagnostics") : H5I_INVALID_HID;
-    hid_t pg = s >= 0 ? new_group(s, "probes") : H5I_INVALID_HID;
+    hid_t s = sph2d_h5_new_group(o->file, "series");
+    hid_t dg = s >= 0 ? sph2d_h5_new_group(s, "diagnostics") : H5I_INVALID_HID;
+    hid_t pg = s >= 0 ? sph2d_h5_new_group(s, "probes") : H5I_INVALID_HID;
     int rc = SPH2D_OK;
     if (dg < 0 || pg < 0)
         rc = io_fail(o, err, "/series");
@@ -457,7 +452,7 @@ int sph2d_output_open(const char *path, int overwrite, const sph2d_case *c,
     sph2d_h5_quiet_begin(&q);
     int rc = SPH2D_OK;
     /* EXCL closes the window between the access() above and the creation */
-    o->file = H5Fcreate(path, overwrite ? H5F_ACC_TRUNC : H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT);
+    o->file = sph2d_h5_create(path, overwrite ? H5F_ACC_TRUNC : H5F_ACC_EXCL, SPH2D_H5_LAYOUT_OUTPUT);
     if (o->file < 0) {
         rc = access(path, F_OK) == 0 && !overwrite
                  ? sph2d_error_set(err, SPH2D_ERR_INPUT, "%s exists (use --overwrite)", path)
@@ -472,7 +467,7 @@ int sph2d_output_open(const char *path, int overwrite, const sph2d_case *c,
         rc = io_fail(o, err, "the root attributes");
     if (rc == SPH2D_OK)
         rc = write_provenance(o, c, prov, err);
-    if (rc == SPH2D_OK && (o->frames = new_group(o->file, "frames")) < 0)
+    if (rc == SPH2D_OK && (o->frames = sph2d_h5_new_group(o->file, "frames")) < 0)
         rc = io_fail(o, err, "/frames");
     if (rc == SPH2D_OK)
         rc = write_series(o, c, err);
@@ -523,7 +518,7 @@ int sph2d_output_frame(sph2d_output *o, double time, int64_t step, size_t n, con
     const char *desc[6] = {"position x", "position y", "velocity x", "velocity y", "density",
                            "pressure"};
     int rc = SPH2D_OK;
-    hid_t g = new_group(o->frames, name);
+    hid_t g = sph2d_h5_new_group(o->frames, name);
     if (g < 0 || sph2d_h5_write_attr_double(g, "time", time) < 0 ||
         sph2d_h5_write_attr_int64(g, "step", step) < 0)
         rc = io_fail(o, err, what);
