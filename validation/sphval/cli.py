@@ -1,4 +1,4 @@
-"""The `sphval` command line: list, build, run, report, report-suite."""
+"""The `sphval` command line: list, build, run, report, report-suite, mutate."""
 
 from __future__ import annotations
 
@@ -66,6 +66,14 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--force", action="store_true", help="run sph2d even when the inputs are unchanged")
     s.add_argument("-q", "--quiet", action="store_true", help="no sph2d progress")
     s.add_argument("--strict", action="store_true", help="exit 1 when a metric fails or a run does not complete")
+
+    m = sub.add_parser("mutate", help="run damaged copies of a case file: none may crash or hang sph2d")
+    m.add_argument("case_file", metavar="CASE.h5", help="the case file to damage")
+    m.add_argument("-n", "--count", type=int, default=500, help="mutants (default: %(default)s)")
+    m.add_argument("--seed", type=int, default=1, help="the generator's seed (default: %(default)s)")
+    m.add_argument("-j", "--workers", type=int, default=2, help="runs at once (default: %(default)s)")
+    m.add_argument("--timeout", type=float, default=30.0, help="seconds per run (default: %(default)s)")
+    m.add_argument("--keep", metavar="DIR", help="copy the mutants that failed into DIR")
     return p
 
 
@@ -160,8 +168,21 @@ def cmd_report_suite(args) -> int:
     return 1 if (args.strict and failed) else 0
 
 
+def cmd_mutate(args) -> int:
+    from sphval import mutate
+
+    if args.count < 1 or args.workers < 1 or args.timeout <= 0:
+        raise InputError("--count and --workers want whole numbers >= 1, --timeout a positive number")
+    t0 = time.time()
+    summary = mutate.check(args.case_file, count=args.count, seed=args.seed, workers=args.workers,
+                           timeout=args.timeout, keep=args.keep)
+    print(summary.text())
+    print(f"{len(summary.failures)} failures, {time.time() - t0:.0f} s")
+    return 1 if summary.failures else 0
+
+
 COMMANDS = {"list": cmd_list, "build": cmd_build, "run": cmd_run, "report": cmd_report,
-            "report-suite": cmd_report_suite}
+            "report-suite": cmd_report_suite, "mutate": cmd_mutate}
 
 
 def main(argv: Optional[List[str]] = None) -> int:
