@@ -31,8 +31,12 @@ static const char *const USAGE_MAIN =
 
 static const char *const USAGE_RUN =
     "usage: sph2d run CASE.h5 -o OUT.h5 [--threads N] [--plugin-path DIR] [--overwrite] [--quiet]\n"
+    "       sph2d run --resume OUT.h5 [--threads N] [--plugin-path DIR] [--quiet]\n"
     "\n"
     "  -o, --output OUT.h5    output file (an existing one is kept unless --overwrite)\n"
+    "      --resume OUT.h5    continue an interrupted or killed run from its last frame (its\n"
+    "                         restart file OUT.restart.h5, written after each frame and removed\n"
+    "                         when the run completes); the same final state, bit for bit\n"
     "  -t, --threads N        OpenMP threads (default: OMP_NUM_THREADS or all cores)\n"
     "  -P, --plugin-path DIR  extra plugin folders, colon-separated, searched first\n"
     "      --overwrite        replace an existing output file\n"
@@ -112,10 +116,11 @@ static int cmd_run(int argc, char **argv)
                                          {"overwrite", no_argument, 0, 'W'},
                                          {"quiet", no_argument, 0, 'q'},
                                          {"max-steps", required_argument, 0, 'M'},
+                                         {"resume", required_argument, 0, 'R'},
                                          {"help", no_argument, 0, 'h'},
                                          {"version", no_argument, 0, 'V'},
                                          {0, 0, 0, 0}};
-    const char *out = NULL, *ppath = NULL;
+    const char *out = NULL, *ppath = NULL, *resume = NULL;
     int threads = 0, overwrite = 0, quiet = 0, c;
     long long max_steps = 0;
     optind = 1;
@@ -130,6 +135,7 @@ static int cmd_run(int argc, char **argv)
                 return usage_error(USAGE_RUN, "--threads wants a whole number >= 1, not '%s'", optarg);
             break;
         case 'P': ppath = optarg; break;
+        case 'R': resume = optarg; break;
         case 'W': overwrite = 1; break;
         case 'q': quiet = 1; break;
         case 'M':
@@ -143,21 +149,24 @@ static int cmd_run(int argc, char **argv)
         default: return usage_error(USAGE_RUN, "unknown option '%s'", argv[optind - 1]);
         }
     }
-    if (optind != argc - 1)
+    if (resume && (optind != argc || out || overwrite))
+        return usage_error(USAGE_RUN, "%s", "--resume OUT.h5 takes no CASE.h5, -o or --overwrite: "
+                                            "the run continues from its own");
+    if (!resume && optind != argc - 1)
         return usage_error(USAGE_RUN, "%s", optind >= argc ? "run needs one CASE.h5" : "run takes one CASE.h5");
-    if (out == NULL)
+    if (!resume && out == NULL)
         return usage_error(USAGE_RUN, "%s", "run needs -o OUT.h5");
-    const char *case_path = argv[optind];
+    const char *case_path = resume ? NULL : argv[optind];
 
     sph2d_error err = {0};
     sph2d_case cs;
     sph2d_case_init(&cs);
-    int rc = sph2d_case_read(case_path, &cs, &err);
+    int rc = resume ? SPH2D_OK : sph2d_case_read(case_path, &cs, &err);
     if (rc != SPH2D_OK) {
         fprintf(stderr, "sph2d: %s\n", err.message);
         return sph2d_exit_code(rc);
     }
-    if (access(out, F_OK) == 0 && !overwrite) {
+    if (!resume && access(out, F_OK) == 0 && !overwrite) {
         fprintf(stderr, "sph2d: %s exists (use --overwrite to replace it)\n", out);
         sph2d_case_free(&cs);
         return 2;
@@ -178,8 +187,10 @@ static int cmd_run(int argc, char **argv)
 
     progress pr = {isatty(STDERR_FILENO), wall(), 0.0, 0};
     sph2d_run_options ro = {threads, overwrite, case_path, &g_stop, quiet ? NULL : on_progress,
-                            &pr, max_steps, 1};
-    rc = sph2d_run(&cs, reg, out, &ro, &err);
+                            &pr, max_steps, 1, 1};
+    rc = resume ? sph2d_resume(resume, reg, &ro, &err) : sph2d_run(&cs, reg, out, &ro, &err);
+    if (resume)
+        out = resume;
     if (!quiet && pr.tty)
         fprintf(stderr, "\n");
     int code = sph2d_exit_code(rc);

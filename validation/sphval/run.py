@@ -240,7 +240,7 @@ def execute(case_name: str, resolution: str = "default", sets: Optional[Mapping[
         if progress:
             print(f"{label}inputs unchanged since the last run in {d}: sph2d not run again", flush=True)
     else:
-        for stale in ("inputs.json", "out.h5", "out.xdmf"):  # nothing of an older run may pass for this one
+        for stale in ("inputs.json", "out.h5", "out.xdmf", "out.restart.h5"):  # nothing of an older run may pass for this one
             (d / stale).unlink(missing_ok=True)
         if progress:
             print(f"{label}running sph2d on {built.n} particles -> {d}", flush=True)

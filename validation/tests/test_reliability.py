@@ -42,3 +42,88 @@ def test_damaged_case_files_end_with_exit_0_2_or_3(sph2d, tmp_path, case, sets, 
     table = summary.table()
     # the checksums refuse what they cover: the particles' arrays, which are most of the file
     assert table.get("exit 2", 0) >= 0.7 * count, summary.text()
+
+
+def _frames(path):
+    """Every frame of an output file, read whole: {name: (time, step, {field: array})}."""
+    import h5py
+
+    out = {}
+    with h5py.File(path, "r") as f:
+        for name in sorted(f["frames"]):
+            g = f["frames"][name]
+            out[name] = (float(g.attrs["time"]), int(g.attrs["step"]),
+                         {k: g[k][...] for k in ("x", "y", "vx", "vy", "rho", "p", "kind")})
+        series = {f"{grp}/{k}": f["series"][grp][k][...] for grp in ("diagnostics", "probes", "bodies")
+                  for k in f["series"][grp] if k != "name" and f["series"][grp][k].ndim >= 1}
+    return out, series
+
+
+@pytest.mark.parametrize("case,sets,n_kills", [
+    ("hydrostatic", ("t_end=4", "average_from=0.1", "output_interval=0.05"), 20),
+    # a free body, an impulse contact law and the Verlet scheme, whose saved state is n - 1
+    ("cylinder_in_tank", ("water=1", "t_end_wet=0.3", "integrator=verlet", "output_interval=0.01"), 4),
+    # a free body and its outline's pressure integral, symplectic
+    ("wedge_free_fall", ("t_end=0.02", "output_interval=0.001"), 4),
+])
+def test_kill_9_then_resume_gives_the_same_run_bit_for_bit(sph2d, tmp_path, case, sets, n_kills):
+    """One run killed with SIGKILL at random moments (20 times for the tank), resumed after
+    each kill: after every kill the file opens and holds every frame completed before it,
+    whole; the run that finally completes has the frames, series and final state of an
+    uninterrupted run, bit for bit (a resume of a resume included)."""
+    import os
+    import random
+    import signal
+    import time
+
+    import numpy as np
+
+    path = _build(tmp_path, case, *sets)
+    env = dict(os.environ, OMP_WAIT_POLICY="passive")
+    ref = tmp_path / "ref.h5"
+    r = subprocess.run([sph2d, "run", str(path), "-o", str(ref), "--quiet", "--threads", "2"],
+                       capture_output=True, text=True, timeout=300, env=env)
+    assert r.returncode == 0, r.stderr
+    ref_frames, ref_series = _frames(ref)
+    assert not (tmp_path / "ref.restart.h5").exists()  # a completed run leaves none
+
+    out, restart = tmp_path / "out.h5", tmp_path / "out.restart.h5"
+    rng = random.Random(20261217)
+    kills, seen_frames = 0, 0
+    cmd = [sph2d, "run", str(path), "-o", str(out), "--quiet", "--threads", "2"]
+    while True:
+        p = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, env=env)
+        if kills < n_kills:
+            t0 = time.time()
+            while not restart.exists() and p.poll() is None and time.time() - t0 < 60:
+                time.sleep(0.005)
+            time.sleep(rng.uniform(0.0, 0.15))
+            if p.poll() is None:
+                p.send_signal(signal.SIGKILL)
+                kills += 1
+        err = p.communicate(timeout=300)[1]
+        if p.returncode == 0:
+            break
+        assert p.returncode == -signal.SIGKILL, err
+        frames, _ = _frames(out)  # opens; every frame in it reads whole
+        for name, (t, step, fields) in frames.items():
+            rt, rstep, rfields = ref_frames[name]
+            assert (t, step) == (rt, rstep)
+            assert all(np.array_equal(fields[k], rfields[k]) for k in fields), name
+        seen_frames = max(seen_frames, len(frames))
+        cmd = [sph2d, "run", "--resume", str(out), "--quiet", "--threads", str(rng.choice((1, 2)))]
+    assert kills == n_kills
+    frames, series = _frames(out)
+    assert sorted(frames) == sorted(ref_frames)
+    for name, (t, step, fields) in frames.items():
+        assert (t, step) == ref_frames[name][:2]
+        for k, v in fields.items():
+            assert np.array_equal(v, ref_frames[name][2][k]), (name, k)
+    assert sorted(series) == sorted(ref_series)
+    for k, v in series.items():
+        assert v.shape == ref_series[k].shape, k
+        assert np.array_equal(v, ref_series[k], equal_nan=v.dtype.kind == "f"), k
+    assert not restart.exists()
+    # a completed run is not resumed again
+    r = subprocess.run([sph2d, "run", "--resume", str(out), "--quiet"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "completed: nothing to resume" in r.stderr, r.stderr

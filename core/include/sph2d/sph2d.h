@@ -348,6 +348,19 @@ typedef struct sph2d_output sph2d_output;
  * the parameters, the probes' description and empty series. */
 int sph2d_output_open(const char *path, int overwrite, const sph2d_case *c,
                       const sph2d_provenance *prov, sph2d_output **out, sph2d_error *err);
+/* Opens the output file of an interrupted or killed run for `sph2d run --resume`: keeps its
+ * frames [0, frames) and the first `rows` rows of its series, drops what came after (the
+ * resumed run writes it again) and sets the status back to "running".  SPH2D_ERR_INPUT for a
+ * completed run or a file that does not match the case. */
+int sph2d_output_resume(const char *path, const sph2d_case *c, size_t frames, uint64_t rows,
+                        sph2d_output **out, sph2d_error *err);
+/* 1 when path is an output file whose run completed. */
+int sph2d_output_completed(const char *path);
+/* Writes what HDF5 holds in its cache (the samples since the last frame) to the file. */
+int sph2d_output_flush(sph2d_output *o, sph2d_error *err);
+/* Series rows and frames written so far. */
+uint64_t sph2d_output_rows(const sph2d_output *o);
+size_t sph2d_output_frames(const sph2d_output *o);
 /* One frame /frames/NNNNNN, particles in the case's order; flushed, XDMF rewritten. */
 int sph2d_output_frame(sph2d_output *o, double time, int64_t step, size_t n, const double *x,
                        const double *y, const double *vx, const double *vy, const double *rho,
@@ -403,12 +416,20 @@ typedef struct sph2d_run_options {
     void *progress_user;
     int64_t max_steps;            /* stop after this many steps, 0 = run to t_end */
     int write_output;             /* 0: no output file (benchmark) */
+    int checkpoint;               /* 1: after each frame, the restart file OUT.restart.h5 that
+                                     sph2d_resume continues from (removed once completed) */
 } sph2d_run_options;
 
 /* Runs a case to its end time, writing frames and series to out_path.  On an instability
  * or interrupt the file keeps every completed frame and records the status. */
 int sph2d_run(const sph2d_case *c, sph2d_registry *r, const char *out_path,
               const sph2d_run_options *opt, sph2d_error *err);
+/* Continues the run whose output is out_path from its restart file (the last frame written
+ * with a checkpoint), reading the case file the run started from (refused when it changed
+ * since).  The final state is the one the run would have reached uninterrupted, bit for bit.
+ * opt->overwrite and opt->case_path are not used. */
+int sph2d_resume(const char *out_path, sph2d_registry *r, const sph2d_run_options *opt,
+                 sph2d_error *err);
 
 #ifdef __cplusplus
 }

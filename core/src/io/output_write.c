@@ -486,6 +486,173 @@ int sph2d_output_open(const char *path, int overwrite, const sph2d_case *c,
     return rc;
 }
 
+/* ------------------------------------------------------------------ resume */
+
+/* The series dataset `path` with `ncol` columns (0: 1-D), cut to `rows` rows. */
+static hid_t reopen_series(hid_t file, const char *path, int rank, size_t ncol, hsize_t rows)
+{
+    hid_t d = H5Dopen2(file, path, H5P_DEFAULT);
+    if (d < 0)
+        return d;
+    hid_t sp = H5Dget_space(d);
+    hsize_t dims[2] = {0, 0};
+    int ok = sp >= 0 && H5Sget_simple_extent_ndims(sp) == rank &&
+             H5Sget_simple_extent_dims(sp, dims, NULL) >= 0 && dims[0] >= rows &&
+             (rank == 1 || dims[1] == ncol);
+    if (sp >= 0)
+        H5Sclose(sp);
+    hsize_t cut[2] = {rows, ncol};
+    if (!ok || H5Dset_extent(d, cut) < 0) {
+        H5Dclose(d);
+        return H5I_INVALID_HID;
+    }
+    return d;
+}
+
+int sph2d_output_resume(const char *path, const sph2d_case *c, size_t frames, uint64_t rows,
+                        sph2d_output **out, sph2d_error *err)
+{
+    *out = NULL;
+    if (sph2d_h5_superblock_version(path) < 2)
+        return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: not an output file of format %d", path,
+                               SPH2D_OUTPUT_FORMAT_VERSION);
+    sph2d_output *o = calloc(1, sizeof *o);
+    if (o == NULL)
+        return sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory", path);
+    o->file = o->frames = o->ptime = o->ppressure = o->pheight = H5I_INVALID_HID;
+    for (int k = 0; k < N_DIAG; k++)
+        o->diag[k] = H5I_INVALID_HID;
+    for (int k = 0; k < N_BODY; k++)
+        o->body[k] = H5I_INVALID_HID;
+    o->n_bodies = c->n_bodies;
+    o->n = c->n;
+    o->n_pressure = c->probes.n_pressure;
+    o->n_height = c->probes.n_height;
+    o->rows = rows;
+    size_t len = strlen(path);
+    const char *base = strrchr(path, '/');
+    o->path = strdup(path);
+    o->xdmf = malloc(len + 6);
+    o->h5ref = xml_escape(base ? base + 1 : path);
+    o->body_row = malloc((c->n_bodies ? c->n_bodies : 1) * sizeof *o->body_row);
+    o->cap_frames = frames + 64;
+    o->frame_time = malloc(o->cap_frames * sizeof *o->frame_time);
+    if (!o->path || !o->xdmf || !o->h5ref || !o->body_row || !o->frame_time) {
+        release(o);
+        return sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory", path);
+    }
+    if (len > 3 && strcmp(path + len - 3, ".h5") == 0)
+        snprintf(o->xdmf, len + 6, "%.*s.xdmf", (int)(len - 3), path);
+    else
+        snprintf(o->xdmf, len + 6, "%s.xdmf", path);
+    sph2d_h5_quiet q;
+    sph2d_h5_quiet_begin(&q);
+    int rc = SPH2D_OK;
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    if (fapl >= 0 && H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18) >= 0)
+        o->file = H5Fopen(path, H5F_ACC_RDWR, fapl);
+    if (fapl >= 0)
+        H5Pclose(fapl);
+    int64_t version = 0;
+    char *status = NULL;
+    if (o->file < 0)
+        rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot open for writing", path);
+    else if (sph2d_h5_attr_int64(o->file, "format_version", &version) != SPH2D_H5_OK ||
+             version != SPH2D_OUTPUT_FORMAT_VERSION ||
+             sph2d_h5_attr_string(o->file, "status", &status) != SPH2D_H5_OK)
+        rc = sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: not an output file of format %d", path,
+                             SPH2D_OUTPUT_FORMAT_VERSION);
+    else if (strcmp(status, "completed") == 0)
+        rc = sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: the run is completed: nothing to resume", path);
+    free(status);
+    if (rc == SPH2D_OK && (o->frames = H5Gopen2(o->file, "frames", H5P_DEFAULT)) < 0)
+        rc = sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: no /frames", path);
+    /* frames [0, frames) stay: each must be whole; those after go (the run writes them again) */
+    for (size_t k = 0; rc == SPH2D_OK && k < frames; k++) {
+        char name[32];
+        snprintf(name, sizeof name, "%06zu", k);
+        hid_t g = H5Gopen2(o->frames, name, H5P_DEFAULT);
+        sph2d_h5_dset_info info;
+        if (g < 0 || sph2d_h5_attr_double(g, "time", &o->frame_time[k]) != SPH2D_H5_OK ||
+            sph2d_h5_dset_info_get(g, "kind", &info) != SPH2D_H5_OK || info.dims[0] != o->n)
+            rc = sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: frame %s, written before the "
+                                 "checkpoint, is missing or damaged", path, name);
+        if (g >= 0)
+            H5Gclose(g);
+    }
+    for (size_t k = frames; rc == SPH2D_OK; k++) {
+        char name[32];
+        snprintf(name, sizeof name, "%06zu", k);
+        htri_t ex = H5Lexists(o->frames, name, H5P_DEFAULT);
+        if (ex <= 0)
+            break;
+        if (H5Ldelete(o->frames, name, H5P_DEFAULT) < 0)
+            rc = io_fail(o, err, "/frames (dropping the frames after the checkpoint)");
+    }
+    o->n_frames = frames;
+    for (int k = 0; k < N_DIAG && rc == SPH2D_OK; k++) {
+        char p[64];
+        snprintf(p, sizeof p, "series/diagnostics/%s", diag_cols[k].name);
+        if ((o->diag[k] = reopen_series(o->file, p, 1, 0, rows)) < 0)
+            rc = sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: /%s is missing or shorter than the "
+                                 "checkpoint's %llu rows", path, p, (unsigned long long)rows);
+    }
+    if (rc == SPH2D_OK &&
+        ((o->ptime = reopen_series(o->file, "series/probes/time", 1, 0, rows)) < 0 ||
+         (o->ppressure = reopen_series(o->file, "series/probes/pressure", 2, o->n_pressure, rows)) < 0 ||
+         (o->pheight = reopen_series(o->file, "series/probes/height", 2, o->n_height, rows)) < 0))
+        rc = sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: /series/probes do not match the case", path);
+    for (int k = 0; k < N_BODY && rc == SPH2D_OK; k++) {
+        char p[64];
+        snprintf(p, sizeof p, "series/bodies/%s", body_cols[k].name);
+        if ((o->body[k] = reopen_series(o->file, p, 2, o->n_bodies, rows)) < 0)
+            rc = sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: /%s does not match the case", path, p);
+    }
+    if (rc == SPH2D_OK && (sph2d_h5_write_attr_string(o->file, "status", "running") < 0 ||
+                           sph2d_h5_write_attr_string(o->file, "message", "") < 0 ||
+                           H5Fflush(o->file, H5F_SCOPE_GLOBAL) < 0))
+        rc = io_fail(o, err, "/status");
+    if (rc == SPH2D_OK)
+        rc = write_xdmf(o, err);
+    if (rc != SPH2D_OK)
+        release(o);
+    else
+        *out = o;
+    sph2d_h5_quiet_end(&q);
+    return rc;
+}
+
+int sph2d_output_completed(const char *path)
+{
+    if (sph2d_h5_superblock_version(path) < 2)
+        return 0;
+    sph2d_h5_quiet q;
+    sph2d_h5_quiet_begin(&q);
+    hid_t f;
+    sph2d_error ignored = {0};
+    char *status = NULL;
+    int done = 0;
+    if (sph2d_h5_open_read(path, 1, &f, &ignored) == SPH2D_OK) {
+        done = sph2d_h5_attr_string(f, "status", &status) == SPH2D_H5_OK && strcmp(status, "completed") == 0;
+        free(status);
+        H5Fclose(f);
+    }
+    sph2d_h5_quiet_end(&q);
+    return done;
+}
+
+uint64_t sph2d_output_rows(const sph2d_output *o) { return o ? (uint64_t)o->rows : 0; }
+
+int sph2d_output_flush(sph2d_output *o, sph2d_error *err)
+{
+    sph2d_h5_quiet q;
+    sph2d_h5_quiet_begin(&q);
+    int rc = H5Fflush(o->file, H5F_SCOPE_GLOBAL) < 0 ? io_fail(o, err, "(flush)") : SPH2D_OK;
+    sph2d_h5_quiet_end(&q);
+    return rc;
+}
+size_t sph2d_output_frames(const sph2d_output *o) { return o ? o->n_frames : 0; }
+
 /* ------------------------------------------------------------------ frames, samples */
 
 int sph2d_output_frame(sph2d_output *o, double time, int64_t step, size_t n, const double *x,

@@ -4,11 +4,8 @@
 
 #include "sim.h"
 
-#define DOUBLE_FIELDS(X)                                                                        \
-    X(x) X(y) X(vx) X(vy) X(rho) X(p) X(c) X(mass) X(ax) X(ay) X(drho) X(mumax) X(sx) X(sy)    \
-        X(svx) X(svy) X(srho) X(x0) X(y0)
-/* allocated only for a case with wall normals (NULL otherwise: nothing to permute) */
-#define NORMAL_FIELDS(X) X(nx) X(ny) X(nx0) X(ny0)
+#define DOUBLE_FIELDS SPH2D_PARTICLE_DOUBLES
+#define NORMAL_FIELDS SPH2D_PARTICLE_NORMALS
 
 int sph2d_particles_alloc(sph2d_particles *pa, size_t n)
 {

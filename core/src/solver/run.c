@@ -3,7 +3,13 @@
 #include <omp.h>
 #include <stdlib.h>
 #include <time.h>
+#include <unistd.h>
 
+#include <errno.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "checkpoint.h"
 #include "sim.h"
 
 static double now_s(void)
@@ -55,14 +61,33 @@ static int write_sample(writer *w, sph2d_sim *s, sph2d_error *err)
     return rc;
 }
 
+/* After a frame: the restart file, which a resumed run starts from (checkpoint.c). */
+static int write_checkpoint(writer *w, const sph2d_sim *s, sph2d_checkpoint *ck, const char *path,
+                            double next_frame, double next_sample, sph2d_error *err)
+{
+    if (path == NULL)
+        return SPH2D_OK;
+    /* the rows the checkpoint counts must be on disk before it says so */
+    int rc = sph2d_output_flush(w->out, err);
+    if (rc != SPH2D_OK)
+        return rc;
+    ck->frame = (int64_t)sph2d_output_frames(w->out) - 1;
+    ck->rows = sph2d_output_rows(w->out);
+    ck->next_frame = next_frame;
+    ck->next_sample = next_sample;
+    return sph2d_checkpoint_save(s, path, ck, err);
+}
+
 /* The next multiple of `interval` strictly after t. */
 static double next_after(double t, double interval)
 {
     return (floor(t / interval + 1e-9) + 1.0) * interval;
 }
 
-int sph2d_run(const sph2d_case *c, sph2d_registry *r, const char *out_path,
-              const sph2d_run_options *opt, sph2d_error *err)
+/* A run from t = 0 (from == NULL) or from the checkpoint `from` of the restart file of
+ * out_path (then the output file is that run's, reopened). */
+static int run_case(const sph2d_case *c, sph2d_registry *r, const char *out_path,
+                    const sph2d_run_options *opt, const sph2d_checkpoint *from, sph2d_error *err)
 {
     sph2d_error local = {0};
     if (err == NULL)
@@ -78,6 +103,8 @@ int sph2d_run(const sph2d_case *c, sph2d_registry *r, const char *out_path,
     writer w = {0};
     w.n = c->n;
     w.last_frame_step = -1;
+    char *restart = NULL;
+    sph2d_checkpoint ck = {0};
     if (opt->write_output) {
         size_t n = c->n, np = c->probes.n_pressure, nh = c->probes.n_height;
         w.x = malloc(n * sizeof *w.x), w.y = malloc(n * sizeof *w.y);
@@ -87,17 +114,42 @@ int sph2d_run(const sph2d_case *c, sph2d_registry *r, const char *out_path,
         w.pres = malloc((np ? np : 1) * sizeof *w.pres);
         w.hgt = malloc((nh ? nh : 1) * sizeof *w.hgt);
         w.bodies = calloc(c->n_bodies ? c->n_bodies : 1, sizeof *w.bodies);
+        if (opt->checkpoint || from)
+            restart = sph2d_restart_path(out_path);
         if (!w.x || !w.y || !w.vx || !w.vy || !w.rho || !w.p || !w.kind || !w.pres || !w.hgt ||
-            !w.bodies) {
+            !w.bodies || ((opt->checkpoint || from) && !restart)) {
             writer_free(&w);
+            free(restart);
             sph2d_sim_free(s);
             return sph2d_error_set(err, SPH2D_ERR_NOMEM, "out of memory for output buffers");
         }
-        sph2d_provenance prov = {opt->case_path ? opt->case_path : "", omp_get_max_threads(), 0, {{0}}};
-        sph2d_sim_provenance(s, &prov);
-        rc = sph2d_output_open(out_path, opt->overwrite, c, &prov, &w.out, err);
+        if (from) {
+            ck.case_path = from->case_path;
+            ck.case_hash = from->case_hash;
+            rc = sph2d_checkpoint_restore(s, restart, err);
+            if (rc == SPH2D_OK)
+                rc = sph2d_output_resume(out_path, c, (size_t)from->frame + 1, from->rows, &w.out, err);
+        } else {
+            sph2d_provenance prov = {opt->case_path ? opt->case_path : "", omp_get_max_threads(), 0, {{0}}};
+            sph2d_sim_provenance(s, &prov);
+            rc = sph2d_output_open(out_path, opt->overwrite, c, &prov, &w.out, err);
+            if (rc == SPH2D_OK && restart) {
+                /* the case as it is now: a resumed run refuses one changed since */
+                ck.case_path = opt->case_path ? realpath(opt->case_path, NULL) : NULL;
+                if (ck.case_path == NULL || sph2d_file_hash(ck.case_path, &ck.case_hash) != 0)
+                    rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot read the case file back "
+                                         "for the restart file: %s",
+                                         opt->case_path ? opt->case_path : "(no case path)",
+                                         strerror(errno));
+            }
+        }
         if (rc != SPH2D_OK) {
+            if (w.out)
+                sph2d_output_close(w.out, rc, err->message, s->step, now_s() - t0, &local);
+            if (!from)
+                free(ck.case_path);
             writer_free(&w);
+            free(restart);
             sph2d_sim_free(s);
             return rc;
         }
@@ -107,10 +159,16 @@ int sph2d_run(const sph2d_case *c, sph2d_registry *r, const char *out_path,
     const double t_end = p->t_end, fi = p->output_interval;
     const double si = p->probe_interval > 0.0 ? p->probe_interval : fi;
     double next_frame = fi, next_sample = si;
-    if (w.out) {
+    if (from) {
+        next_frame = from->next_frame;
+        next_sample = from->next_sample;
+        w.last_frame_step = s->step;
+    } else if (w.out) {
         rc = write_frame(&w, s, err);
         if (rc == SPH2D_OK)
             rc = write_sample(&w, s, err);
+        if (rc == SPH2D_OK)
+            rc = write_checkpoint(&w, s, &ck, restart, next_frame, next_sample, err);
     }
     while (rc == SPH2D_OK && s->time < t_end * (1.0 - 1e-12)) {
         if (opt->stop && *opt->stop) {
@@ -130,14 +188,22 @@ int sph2d_run(const sph2d_case *c, sph2d_registry *r, const char *out_path,
         if (rc == SPH2D_OK && w.out && s->time >= next_frame) {
             rc = write_frame(&w, s, err);
             next_frame = next_after(s->time, fi);
+            if (rc == SPH2D_OK)
+                rc = write_checkpoint(&w, s, &ck, restart, next_frame, next_sample, err);
         }
         if (opt->progress)
             opt->progress(opt->progress_user, s->time, t_end, s->step);
     }
-    /* the last state is always in the file (for an instability: the state that failed) */
+    /* the last state is always in the file (for an instability: the state that failed); an
+     * interrupted run's checkpoint is that of this last frame, a failed one's stays the
+     * last good frame's */
     if (w.out && w.last_frame_step != s->step) {
         sph2d_error ignored = {0};
         int frc = write_frame(&w, s, rc == SPH2D_OK ? err : &ignored);
+        if (frc == SPH2D_OK && (rc == SPH2D_OK || rc == SPH2D_ERR_INTERRUPTED)) {
+            frc = write_checkpoint(&w, s, &ck, restart, next_frame, next_sample,
+                                   rc == SPH2D_OK ? err : &ignored);
+        }
         if (rc == SPH2D_OK)
             rc = frc;
     }
@@ -150,7 +216,58 @@ int sph2d_run(const sph2d_case *c, sph2d_registry *r, const char *out_path,
             sph2d_error_set(err, crc, "%s", cerr.message);
         }
     }
+    if (rc == SPH2D_OK && restart) /* a completed run needs no restart */
+        remove(restart);
+    if (!from)
+        free(ck.case_path);
+    free(restart);
     writer_free(&w);
     sph2d_sim_free(s);
+    return rc;
+}
+
+int sph2d_run(const sph2d_case *c, sph2d_registry *r, const char *out_path,
+              const sph2d_run_options *opt, sph2d_error *err)
+{
+    return run_case(c, r, out_path, opt, NULL, err);
+}
+
+int sph2d_resume(const char *out_path, sph2d_registry *r, const sph2d_run_options *opt,
+                 sph2d_error *err)
+{
+    sph2d_error local = {0};
+    if (err == NULL)
+        err = &local;
+    char *restart = sph2d_restart_path(out_path);
+    if (restart == NULL)
+        return sph2d_error_set(err, SPH2D_ERR_NOMEM, "out of memory");
+    if (access(out_path, F_OK) != 0 || sph2d_output_completed(out_path)) {
+        int rc = sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: %s", out_path,
+                                 access(out_path, F_OK) != 0 ? "no such output file to resume"
+                                                             : "the run is completed: nothing to resume");
+        free(restart);
+        return rc;
+    }
+    sph2d_checkpoint ck;
+    int rc = sph2d_checkpoint_header(restart, &ck, err);
+    free(restart);
+    if (rc != SPH2D_OK)
+        return rc;
+    uint64_t now = 0;
+    if (sph2d_file_hash(ck.case_path, &now) != 0)
+        rc = sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: the case file %s the run started from "
+                             "cannot be read: %s", out_path, ck.case_path, strerror(errno));
+    else if (now != ck.case_hash)
+        rc = sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: the case file %s changed since the run "
+                             "started: a resumed run would not continue the same run", out_path,
+                             ck.case_path);
+    sph2d_case c;
+    if (rc == SPH2D_OK && (rc = sph2d_case_read(ck.case_path, &c, err)) == SPH2D_OK) {
+        sph2d_run_options o = *opt;
+        o.case_path = ck.case_path;
+        rc = run_case(&c, r, out_path, &o, &ck, err);
+        sph2d_case_free(&c);
+    }
+    sph2d_checkpoint_clear(&ck);
     return rc;
 }

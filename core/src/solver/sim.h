@@ -59,6 +59,14 @@ typedef struct sph2d_particles {
     uint8_t *kind;           /* SPH2D_FLUID / SPH2D_BOUNDARY */
 } sph2d_particles;
 
+/* Every array of sph2d_particles, for the code that treats them all alike (allocation,
+ * reordering, checkpoints): X(name) for each double array, then the normals (allocated only
+ * for a case with wall normals, NULL otherwise), then the integer arrays. */
+#define SPH2D_PARTICLE_DOUBLES(X)                                                               \
+    X(x) X(y) X(vx) X(vy) X(rho) X(p) X(c) X(mass) X(ax) X(ay) X(drho) X(mumax) X(sx) X(sy)    \
+        X(svx) X(svy) X(srho) X(x0) X(y0)
+#define SPH2D_PARTICLE_NORMALS(X) X(nx) X(ny) X(nx0) X(ny0)
+
 int sph2d_particles_alloc(sph2d_particles *pa, size_t n);
 void sph2d_particles_free(sph2d_particles *pa);
 /* Allocates the (zeroed) wall-normal arrays nx, ny, nx0, ny0 of the n particles. */
