@@ -37,6 +37,7 @@ static const char *const USAGE_RUN =
     "      --resume OUT.h5    continue an interrupted or killed run from its last frame (its\n"
     "                         restart file OUT.restart.h5, written after each frame and removed\n"
     "                         when the run completes); the same final state, bit for bit\n"
+    "      --no-restart       no restart file (a killed run then cannot be resumed)\n"
     "  -t, --threads N        OpenMP threads (default: OMP_NUM_THREADS or all cores)\n"
     "  -P, --plugin-path DIR  extra plugin folders, colon-separated, searched first\n"
     "      --overwrite        replace an existing output file\n"
@@ -117,11 +118,12 @@ static int cmd_run(int argc, char **argv)
                                          {"quiet", no_argument, 0, 'q'},
                                          {"max-steps", required_argument, 0, 'M'},
                                          {"resume", required_argument, 0, 'R'},
+                                         {"no-restart", no_argument, 0, 'N'},
                                          {"help", no_argument, 0, 'h'},
                                          {"version", no_argument, 0, 'V'},
                                          {0, 0, 0, 0}};
     const char *out = NULL, *ppath = NULL, *resume = NULL;
-    int threads = 0, overwrite = 0, quiet = 0, c;
+    int threads = 0, overwrite = 0, quiet = 0, restart = 1, c;
     long long max_steps = 0;
     optind = 1;
     opterr = 0;
@@ -136,6 +138,7 @@ static int cmd_run(int argc, char **argv)
             break;
         case 'P': ppath = optarg; break;
         case 'R': resume = optarg; break;
+        case 'N': restart = 0; break;
         case 'W': overwrite = 1; break;
         case 'q': quiet = 1; break;
         case 'M':
@@ -187,7 +190,7 @@ static int cmd_run(int argc, char **argv)
 
     progress pr = {isatty(STDERR_FILENO), wall(), 0.0, 0};
     sph2d_run_options ro = {threads, overwrite, case_path, &g_stop, quiet ? NULL : on_progress,
-                            &pr, max_steps, 1, 1};
+                            &pr, max_steps, 1, restart};
     rc = resume ? sph2d_resume(resume, reg, &ro, &err) : sph2d_run(&cs, reg, out, &ro, &err);
     if (resume)
         out = resume;
