@@ -7,6 +7,7 @@
 #   make bench     the dam-break benchmark -> build/bench/bench.csv
 #   make bench-compare [REV=HEAD~1] [ROUNDS=2] [WORK=1e7] [ARGS=...]   this tree against a
 #                  baseline commit, as ratios
+#   make fuzz [FUZZ_TIME=600]   libFuzzer on the case reader, seeded with every case -> build-fuzz/
 #   make install PREFIX=/usr/local
 #   make clean
 
@@ -50,7 +51,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 DEPS_STAMP := $(VENV)/.sph2d-deps
 
-.PHONY: all deps apt-deps build-all test test-c test-py report bench bench-compare install clean lib cli plugins
+.PHONY: all deps apt-deps build-all test test-c test-py report bench bench-compare install clean lib cli plugins fuzz
 
 all: $(DEPS_STAMP)
 	@$(MAKE) --no-print-directory build-all
@@ -156,7 +157,8 @@ $(BUILD)/tests/plugins/%.so: core/tests/plugins/%.c $(wildcard core/tests/plugin
 $(BUILD)/tests/%: core/tests/%.c $(wildcard core/tests/*.h) $(LIB) $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(call say,TEST,$@)
-	$(Q)$(CC) $(CFLAGS_ALL) -Icore/include $(CORE_INC) -Icore/tests $(HDF5_CFLAGS) -o $@ $< \
+	$(Q)$(CC) $(CFLAGS_ALL) -Icore/include $(CORE_INC) -Icore/tests $(HDF5_CFLAGS) \
+	  -DSPH2D_TEST_DATA='"$(abspath core/tests)"' -o $@ $< \
 	  -L$(BUILD)/lib -lsph2d -Wl,-rpath,'$$ORIGIN/../lib' $(LDFLAGS_ALL) $(CMOCKA_LIBS) $(HDF5_LIBS) -ldl -lm
 
 # Sanitized runs: leaks of the dlopen'ed objects are reported by LSan where ptrace works.
@@ -197,6 +199,36 @@ bench-compare: $(DEPS_STAMP)
 	@$(MAKE) --no-print-directory build-all $(BENCH_BIN)
 	@REV=$(or $(REV),HEAD~1) sh core/bench/compare.sh
 
+# ---------------------------------------------------------------- fuzz
+# libFuzzer (clang's, from Debian): in-process, so each input costs a file write and a read,
+# not a fork; coverage-guided over the reader's sources, which are built here with clang and
+# ASan + UBSan; it prints executions and coverage as it goes.  The seeds are every case at
+# coarse resolution, written by sphval; the corpus grows in build-fuzz/corpus, and what it
+# finds lands in build-fuzz/findings/ (each becomes a file of core/tests/damaged/).
+FUZZ_TIME ?= 600
+FUZZ_CC ?= clang-14
+FUZZ_PACKAGES := clang-14 libclang-rt-14-dev
+FUZZ_DIR := build-fuzz
+FUZZ_SRC := core/src/error.c core/src/host/paramset.c \
+  $(filter-out core/src/io/output_write.c core/src/io/file_info.c core/src/io/checkpoint.c,$(wildcard core/src/io/*.c))
+FUZZ_BIN := $(FUZZ_DIR)/fuzz_case_read
+FUZZ_SEEDS := hydrostatic dam_break dam_break_wall wedge wedge_free_fall bodies cylinder_in_tank
+
+$(FUZZ_BIN): core/fuzz/fuzz_case_read.c $(FUZZ_SRC) $(HEADERS)
+	@$(MAKE) --no-print-directory apt-deps APT_PACKAGES="$(FUZZ_PACKAGES)"
+	@mkdir -p $(dir $@)
+	$(call say,FUZZ,$@)
+	$(Q)$(FUZZ_CC) -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -g -O1 -fno-omit-frame-pointer \
+	  -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -Icore/include $(CORE_INC) \
+	  $(HDF5_CFLAGS) core/fuzz/fuzz_case_read.c $(FUZZ_SRC) -o $@ $(HDF5_LIBS) $(GSL_LIBS) -lm
+
+fuzz: $(DEPS_STAMP) $(FUZZ_BIN)
+	@mkdir -p $(FUZZ_DIR)/seeds $(FUZZ_DIR)/corpus $(FUZZ_DIR)/findings
+	@for c in $(FUZZ_SEEDS); do $(VENV)/bin/sphval build $$c --resolution coarse \
+	  -o $(FUZZ_DIR)/seeds/$$c.h5 >/dev/null || exit 1; done
+	ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=core/fuzz/lsan.supp $(FUZZ_BIN) -max_total_time=$(FUZZ_TIME) -timeout=20 -print_final_stats=1 \
+	  -artifact_prefix=$(FUZZ_DIR)/findings/ $(FUZZ_DIR)/corpus $(FUZZ_DIR)/seeds
+
 # ---------------------------------------------------------------- install
 install: all
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib/sph2d/plugins \
@@ -209,4 +241,4 @@ install: all
 	  core/sph2d.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/sph2d.pc
 
 clean:
-	rm -rf build build-san
+	rm -rf build build-san build-fuzz

@@ -348,7 +348,23 @@ static int cmd_convert(int argc, char **argv)
     return 0;
 }
 
+static int dispatch(int argc, char **argv);
+
 int main(int argc, char **argv)
+{
+    int code = dispatch(argc, argv);
+    if (code == 2) {
+        /* After HDF5 refused a damaged file, its library may not shut down cleanly: HDF5
+         * 1.10 leaks internal references on some of those error paths, and its exit handler
+         * then prints "infinite loop closing library".  Every file of ours is closed by now,
+         * so the process ends without that handler. */
+        fflush(NULL);
+        _exit(code);
+    }
+    return code;
+}
+
+static int dispatch(int argc, char **argv)
 {
     if (argc < 2)
         return usage_error(USAGE_MAIN, "%s", "a command is needed");

@@ -1,4 +1,5 @@
 /* Tests of case files (write, read back, every refusal of the schema), output files and `info`. */
+#include <dirent.h>
 #include <hdf5.h>
 #include <math.h>
 #include <signal.h>
@@ -1251,6 +1252,35 @@ static void test_damaged_bytes(void **state)
     free(bytes);
 }
 
+/* The files `make fuzz` found (core/tests/damaged/): each is refused with a message naming
+ * it, and leaves nothing of ours open. */
+static void test_fuzz_findings(void **state)
+{
+    (void)state;
+    const char *dir = SPH2D_TEST_DATA "/damaged";
+    DIR *d = opendir(dir);
+    assert_non_null(d);
+    int files = 0;
+    struct dirent *ent;
+    while ((ent = readdir(d)) != NULL) {
+        if (ent->d_name[0] == '.')
+            continue;
+        char path[4096];
+        snprintf(path, sizeof path, "%s/%s", dir, ent->d_name);
+        sph2d_case c;
+        sph2d_error e = {0};
+        int rc = sph2d_case_read(path, &c, &e);
+        if (rc != SPH2D_ERR_INPUT)
+            print_message("%s: status %d, %s\n", path, rc, e.message);
+        assert_int_equal(rc, SPH2D_ERR_INPUT);
+        assert_non_null(strstr(e.message, path));
+        assert_null(c.x);
+        files++;
+    }
+    closedir(d);
+    assert_true(files >= 1);
+}
+
 /* ------------------------------------------------------------------ output files */
 
 /* The state write_frames writes as frame k. */
@@ -1752,6 +1782,7 @@ int main(void)
         T(test_truncated),
         T(test_legacy_convert),
         T(test_damaged_bytes),
+        T(test_fuzz_findings),
         T(test_output_complete),
         T(test_output_exists),
         T(test_output_unstable),
