@@ -94,6 +94,8 @@ TEST_SRC := $(wildcard core/tests/test_*.c)
 TEST_BIN := $(TEST_SRC:core/tests/%.c=$(BUILD)/tests/%)
 TEST_PLUGIN_SRC := $(wildcard core/tests/plugins/*.c)
 TEST_PLUGIN_SO := $(TEST_PLUGIN_SRC:core/tests/plugins/%.c=$(BUILD)/tests/plugins/%.so)
+# LD_PRELOAD objects of the reliability tests (a disk that fills up, a read-only folder)
+TEST_PRELOAD_SO := $(patsubst core/tests/preload/%.c,$(BUILD)/tests/preload/%.so,$(wildcard core/tests/preload/*.c))
 HEADERS := $(wildcard core/include/sph2d/*.h) $(wildcard core/src/*.h core/src/*/*.h)
 
 LIB := $(BUILD)/lib/libsph2d.so
@@ -154,6 +156,11 @@ $(BUILD)/tests/plugins/%.so: core/tests/plugins/%.c $(wildcard core/tests/plugin
 	$(call say,PLUGIN,$@)
 	$(Q)$(CC) $(CFLAGS_ALL) -fvisibility=hidden -Icore/include -shared -o $@ $< -lm
 
+$(BUILD)/tests/preload/%.so: core/tests/preload/%.c
+	@mkdir -p $(dir $@)
+	$(call say,PRELOAD,$@)
+	$(Q)$(CC) -std=c11 -O1 -g -Wall -Wextra -fPIC -shared -o $@ $< -ldl
+
 $(BUILD)/tests/%: core/tests/%.c $(wildcard core/tests/*.h) $(LIB) $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(call say,TEST,$@)
@@ -176,7 +183,7 @@ test-c: build-all $(TEST_BIN) $(TEST_PLUGIN_SO)
 	  echo "== $$t"; $(TEST_ENV) OMP_WAIT_POLICY=passive $$t || fail=1; \
 	done; [ $$fail = 0 ] || { echo "CMocka tests FAILED"; exit 1; }
 
-test-py: build-all $(TEST_PLUGIN_SO)
+test-py: build-all $(TEST_PLUGIN_SO) $(TEST_PRELOAD_SO)
 	$(TEST_ENV) $(PY) -m pytest -q validation/tests
 
 # ---------------------------------------------------------------- report, bench

@@ -353,11 +353,12 @@ static int dispatch(int argc, char **argv);
 int main(int argc, char **argv)
 {
     int code = dispatch(argc, argv);
-    if (code == 2) {
-        /* After HDF5 refused a damaged file, its library may not shut down cleanly: HDF5
-         * 1.10 leaks internal references on some of those error paths, and its exit handler
-         * then prints "infinite loop closing library".  Every file of ours is closed by now,
-         * so the process ends without that handler. */
+    if (code == 1 || code == 2) {
+        /* After HDF5 refused a damaged file, or a write failed (a full disk), its library may
+         * not shut down cleanly: HDF5 1.10 leaks internal references on some of those error
+         * paths, and its exit handler then prints "infinite loop closing library" or, for a
+         * file whose close failed, crashes.  Every file of ours is closed (or given up) by
+         * now, so the process ends without that handler. */
         fflush(NULL);
         _exit(code);
     }

@@ -127,3 +127,70 @@ def test_kill_9_then_resume_gives_the_same_run_bit_for_bit(sph2d, tmp_path, case
     # a completed run is not resumed again
     r = subprocess.run([sph2d, "run", "--resume", str(out), "--quiet"], capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "completed: nothing to resume" in r.stderr, r.stderr
+
+
+@pytest.fixture(scope="module")
+def io_fault(build_dir):
+    so = build_dir / "tests" / "preload" / "io_fault.so"
+    if not so.exists():
+        pytest.fail(f"{so} is missing: run `make test-py`, which builds it")
+    return str(so)
+
+
+def test_a_read_only_output_folder_is_exit_1_with_the_path_and_reason(sph2d, tmp_path, io_fault):
+    import os
+
+    path = _build(tmp_path, "hydrostatic", "t_end=0.02", "average_from=0.01")
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    env = dict(os.environ, LD_PRELOAD=io_fault, SPH2D_FAULT_READONLY=str(ro))
+    r = subprocess.run([sph2d, "run", str(path), "-o", str(ro / "out.h5"), "--quiet"],
+                       capture_output=True, text=True, timeout=120, env=env)
+    assert r.returncode == 1, r.stderr
+    assert f"{ro / 'out.h5'}: cannot create: Read-only file system" in r.stderr
+    assert list(ro.iterdir()) == []
+
+
+def test_a_full_disk_is_exit_1_the_frames_stay_readable_and_the_run_resumes(sph2d, tmp_path, io_fault):
+    """The disk fills up after N bytes, for N across the whole run: each run stops with exit 1
+    naming the file and "No space left on device"; its output opens with every frame it holds
+    whole (those of the uninterrupted run, bit for bit), and once there is space again,
+    `--resume` finishes it with the uninterrupted run's result."""
+    import os
+
+    import numpy as np
+
+    path = _build(tmp_path, "hydrostatic", "t_end=1", "average_from=0.1", "output_interval=0.05")
+    ref = tmp_path / "ref.h5"
+    r = subprocess.run([sph2d, "run", str(path), "-o", str(ref), "--quiet", "--no-restart"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    ref_frames, ref_series = _frames(ref)
+    total = ref.stat().st_size * 3  # the output, its restart file and their rewrites
+    resumed = 0
+    for k, budget in enumerate(np.linspace(2e4, total, 12).astype(int)):
+        out = tmp_path / f"full{k}.h5"
+        env = dict(os.environ, LD_PRELOAD=io_fault, SPH2D_FAULT_WRITE_BUDGET=str(budget))
+        r = subprocess.run([sph2d, "run", str(path), "-o", str(out), "--quiet"], capture_output=True,
+                           text=True, timeout=300, env=env)
+        if r.returncode == 0:
+            continue  # the budget outlasted the run
+        assert r.returncode == 1, r.stderr
+        assert "No space left on device" in r.stderr and str(tmp_path) in r.stderr, r.stderr
+        if not out.exists():
+            continue  # it could not even be created: nothing to read
+        frames, _ = _frames(out)
+        for name, (t, step, fields) in frames.items():
+            assert (t, step) == ref_frames[name][:2]
+            assert all(np.array_equal(v, ref_frames[name][2][f]) for f, v in fields.items())
+        if (tmp_path / f"full{k}.restart.h5").exists():
+            r = subprocess.run([sph2d, "run", "--resume", str(out), "--quiet"], capture_output=True,
+                               text=True, timeout=300)
+            assert r.returncode == 0, r.stderr
+            frames, series = _frames(out)
+            assert sorted(frames) == sorted(ref_frames)
+            assert all(np.array_equal(frames[n][2]["x"], ref_frames[n][2]["x"]) for n in frames)
+            assert all(np.array_equal(v, ref_series[s], equal_nan=v.dtype.kind == "f")
+                       for s, v in series.items())
+            resumed += 1
+    assert resumed >= 6

@@ -126,14 +126,18 @@ int sph2d_checkpoint_save(const sph2d_sim *s, const char *path, const sph2d_chec
     sph2d_h5_quiet q;
     sph2d_h5_quiet_begin(&q);
     int rc = SPH2D_OK;
+    errno = 0;
     hid_t f = sph2d_h5_create(tmp, H5F_ACC_TRUNC, SPH2D_H5_LAYOUT_CASE);
     if (f < 0) {
         rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot create: %s", tmp, strerror(errno));
     } else {
         int bad = write_state(f, s, ck);
+        int e = errno;
         bad |= H5Fclose(f) < 0;
+        e = e ? e : errno;
         if (bad)
-            rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot write (disk full?)", tmp);
+            rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot write%s%s", tmp, e ? ": " : "",
+                                 e ? strerror(e) : " (disk full?)");
         else if (rename(tmp, path) != 0)
             rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot replace: %s", path, strerror(errno));
     }

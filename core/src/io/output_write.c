@@ -107,9 +107,13 @@ static int release(sph2d_output *o)
     return rc;
 }
 
+/* The reason is the system's when a write failed (errno is cleared when each entry point
+ * starts, so it is this call's): "No space left on device", "Read-only file system". */
 static int io_fail(const sph2d_output *o, sph2d_error *err, const char *what)
 {
-    return sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot write %s", o->path, what);
+    int e = errno;
+    return sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot write %s%s%s", o->path, what,
+                           e ? ": " : "", e ? strerror(e) : "");
 }
 
 /* ------------------------------------------------------------------ XDMF */
@@ -413,6 +417,7 @@ static int write_series(sph2d_output *o, const sph2d_case *c, sph2d_error *err)
 int sph2d_output_open(const char *path, int overwrite, const sph2d_case *c,
                       const sph2d_provenance *prov, sph2d_output **out, sph2d_error *err)
 {
+    errno = 0;
     if (out != NULL)
         *out = NULL;
     if (path == NULL || c == NULL || out == NULL)
@@ -454,9 +459,11 @@ int sph2d_output_open(const char *path, int overwrite, const sph2d_case *c,
     /* EXCL closes the window between the access() above and the creation */
     o->file = sph2d_h5_create(path, overwrite ? H5F_ACC_TRUNC : H5F_ACC_EXCL, SPH2D_H5_LAYOUT_OUTPUT);
     if (o->file < 0) {
+        int e = errno; /* before access() below sets its own */
         rc = access(path, F_OK) == 0 && !overwrite
                  ? sph2d_error_set(err, SPH2D_ERR_INPUT, "%s exists (use --overwrite)", path)
-                 : sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot create", path);
+                 : sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot create%s%s", path,
+                                   e ? ": " : "", e ? strerror(e) : "");
         release(o);
         sph2d_h5_quiet_end(&q);
         return rc;
@@ -512,6 +519,7 @@ static hid_t reopen_series(hid_t file, const char *path, int rank, size_t ncol, 
 int sph2d_output_resume(const char *path, const sph2d_case *c, size_t frames, uint64_t rows,
                         sph2d_output **out, sph2d_error *err)
 {
+    errno = 0;
     *out = NULL;
     if (sph2d_h5_superblock_version(path) < 2)
         return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: not an output file of format %d", path,
@@ -645,6 +653,7 @@ uint64_t sph2d_output_rows(const sph2d_output *o) { return o ? (uint64_t)o->rows
 
 int sph2d_output_flush(sph2d_output *o, sph2d_error *err)
 {
+    errno = 0;
     sph2d_h5_quiet q;
     sph2d_h5_quiet_begin(&q);
     int rc = H5Fflush(o->file, H5F_SCOPE_GLOBAL) < 0 ? io_fail(o, err, "(flush)") : SPH2D_OK;
@@ -659,6 +668,7 @@ int sph2d_output_frame(sph2d_output *o, double time, int64_t step, size_t n, con
                        const double *y, const double *vx, const double *vy, const double *rho,
                        const double *p, const uint8_t *kind, sph2d_error *err)
 {
+    errno = 0;
     if (o == NULL)
         return sph2d_error_set(err, SPH2D_ERR_INTERNAL, "sph2d_output_frame: no output");
     if (n != o->n)
@@ -743,6 +753,7 @@ static int append_row(hid_t d, int rank, hsize_t row, size_t ncol, hid_t memtype
 int sph2d_output_sample(sph2d_output *o, const sph2d_diagnostics *d, const double *pressure,
                         const double *height, const sph2d_body_sample *bodies, sph2d_error *err)
 {
+    errno = 0;
     if (o == NULL || d == NULL)
         return sph2d_error_set(err, SPH2D_ERR_INTERNAL, "sph2d_output_sample: no %s",
                                o ? "diagnostics" : "output");
@@ -800,6 +811,7 @@ static const char *status_word(int status)
 int sph2d_output_close(sph2d_output *o, int status, const char *message, int64_t steps,
                        double wall_time_s, sph2d_error *err)
 {
+    errno = 0;
     if (o == NULL)
         return SPH2D_OK;
     sph2d_h5_quiet q;
@@ -821,8 +833,9 @@ int sph2d_output_close(sph2d_output *o, int status, const char *message, int64_t
         rc = io_fail(o, err, "(flush)");
     char *path = strdup(o->path);
     if (release(o) < 0 && rc == SPH2D_OK)
-        rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot close (disk full?)",
-                             path ? path : "output file");
+        rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot close%s%s",
+                             path ? path : "output file", errno ? ": " : " (disk full?)",
+                             errno ? strerror(errno) : "");
     free(path);
     sph2d_h5_quiet_end(&q);
     return rc;
