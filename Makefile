@@ -2,7 +2,8 @@
 #
 #   make deps      Debian packages (only the missing ones) and the Python venv .venv
 #   make           build/bin/sph2d, build/lib/libsph2d.so, build/plugins/*.so
-#   make test      every CMocka and pytest test     (SANITIZE=1: under ASan + UBSan)
+#   make test      every CMocka and pytest test     (SANITIZE=1: under ASan + UBSan), then
+#                  test-oom: an allocation failure at each allocation of three small runs
 #   make report    the validation suite at default resolution -> reports/latest/
 #   make bench     the dam-break benchmark -> build/bench/bench.csv
 #   make bench-compare [REV=HEAD~1] [ROUNDS=2] [WORK=1e7] [ARGS=...]   this tree against a
@@ -51,7 +52,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 DEPS_STAMP := $(VENV)/.sph2d-deps
 
-.PHONY: all deps apt-deps build-all test test-c test-py report bench bench-compare install clean lib cli plugins fuzz
+.PHONY: all deps apt-deps build-all test test-c test-py test-oom report bench bench-compare install clean lib cli plugins fuzz
 
 all: $(DEPS_STAMP)
 	@$(MAKE) --no-print-directory build-all
@@ -85,6 +86,12 @@ CORE_SRC := $(wildcard core/src/*.c core/src/*/*.c)
 CORE_DIRS := $(sort $(patsubst %/,%,$(dir $(CORE_SRC))))
 CORE_INC := $(addprefix -I,$(CORE_DIRS))
 CORE_OBJ := $(CORE_SRC:core/src/%.c=$(BUILD)/obj/core/%.o)
+# ALLOC_FAULT=1 (make test-oom): the core's allocations go through counting wrappers that
+# fail the N-th one on request (core/tests/oom/alloc_fault.h)
+ifeq ($(ALLOC_FAULT),1)
+CFLAGS_ALL += -include core/tests/oom/alloc_fault.h
+CORE_OBJ += $(BUILD)/obj/alloc_fault.o
+endif
 CLI_SRC := $(wildcard core/cli/*.c)
 CLI_OBJ := $(CLI_SRC:core/cli/%.c=$(BUILD)/obj/cli/%.o)
 PLUGIN_DIRS := $(patsubst %/,%,$(dir $(wildcard plugins/*/*.c)))
@@ -127,6 +134,11 @@ $(BUILD)/obj/core/%.o: core/src/%.c $(HEADERS)
 	$(Q)$(CC) $(CFLAGS_ALL) -MMD -MP -Icore/include $(CORE_INC) -I$(BUILD)/gen $(HDF5_CFLAGS) \
 	  -c $< -o $@
 -include $(CORE_OBJ:.o=.d)
+
+$(BUILD)/obj/alloc_fault.o: core/tests/oom/alloc_fault.c core/tests/oom/alloc_fault.h
+	@mkdir -p $(dir $@)
+	$(call say,CC,$<)
+	$(Q)$(CC) $(CFLAGS_ALL) -c $< -o $@
 
 $(LIB): $(CORE_OBJ)
 	@mkdir -p $(dir $@)
@@ -176,7 +188,7 @@ TEST_ENV := SPH2D_BUILD=$(abspath $(BUILD)) SPH2D_PLUGIN_PATH= OMP_NUM_THREADS=2
   ASAN_OPTIONS=detect_leaks=0:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1
 
 test: $(DEPS_STAMP)
-	@$(MAKE) --no-print-directory test-c test-py
+	@$(MAKE) --no-print-directory test-c test-py test-oom
 
 test-c: build-all $(TEST_BIN) $(TEST_PLUGIN_SO)
 	@fail=0; for t in $(TEST_BIN); do \
@@ -185,6 +197,15 @@ test-c: build-all $(TEST_BIN) $(TEST_PLUGIN_SO)
 
 test-py: build-all $(TEST_PLUGIN_SO) $(TEST_PRELOAD_SO)
 	$(TEST_ENV) $(PY) -m pytest -q validation/tests
+
+# An allocation failure at each allocation of the core in small runs of three cases, one
+# run per allocation (SQLite's way), under ASan + UBSan + LSan: each must end with exit 1 and
+# "out of memory", never a crash, a sanitizer report or a leak (core/tests/oom/check.py).
+OOM_BUILD := build-oom
+test-oom: $(DEPS_STAMP)
+	@$(MAKE) --no-print-directory BUILD=$(OOM_BUILD) SANITIZE=1 ALLOC_FAULT=1 build-all
+	SPH2D_BUILD=$(abspath $(OOM_BUILD)) SPH2D_PLUGIN_PATH= OMP_NUM_THREADS=2 OMP_WAIT_POLICY=passive \
+	  $(PY) core/tests/oom/check.py
 
 # ---------------------------------------------------------------- report, bench
 report: $(DEPS_STAMP)
@@ -248,4 +269,4 @@ install: all
 	  core/sph2d.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/sph2d.pc
 
 clean:
-	rm -rf build build-san build-fuzz
+	rm -rf build build-san build-fuzz build-oom

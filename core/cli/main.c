@@ -162,8 +162,8 @@ static int cmd_run(int argc, char **argv)
     const char *case_path = resume ? NULL : argv[optind];
 
     sph2d_error err = {0};
-    sph2d_case cs;
-    sph2d_case_init(&cs);
+    sph2d_case cs; /* sph2d_case_read initialises it; zeroed, sph2d_case_free has nothing to do */
+    memset(&cs, 0, sizeof cs);
     int rc = resume ? SPH2D_OK : sph2d_case_read(case_path, &cs, &err);
     if (rc != SPH2D_OK) {
         fprintf(stderr, "sph2d: %s\n", err.message);
@@ -176,6 +176,7 @@ static int cmd_run(int argc, char **argv)
     }
     sph2d_registry *reg = sph2d_registry_create();
     if (reg == NULL) {
+        fprintf(stderr, "sph2d: out of memory\n");
         sph2d_case_free(&cs);
         return 1;
     }

@@ -271,6 +271,8 @@ int sph2d_registry_load_dir(sph2d_registry *r, const char *dir);
  * $SPH2D_PLUGIN_PATH, then the plugin folder of the build or install tree. */
 int sph2d_registry_load_search_path(sph2d_registry *r, const char *extra);
 size_t sph2d_registry_count(const sph2d_registry *r);
+/* 1 when a load ran out of memory, so that a plugin may be missing from the registry. */
+int sph2d_registry_incomplete(const sph2d_registry *r);
 /* Plugin i, and the file it came from. */
 const sph2d_plugin_info *sph2d_registry_get(const sph2d_registry *r, size_t i, const char **file);
 size_t sph2d_registry_refused_count(const sph2d_registry *r);

@@ -128,8 +128,12 @@ void sph2d_contacts_free(sph2d_sim *s)
 {
     sph2d_contacts *ct = &s->ct;
     sph2d_contact_index *ix = &ct->ix;
-    for (size_t k = 0; ix->su && k < s->n_bodies; k++)
-        free(ix->su[k]), free(ix->sv[k]);
+    for (size_t k = 0; k < s->n_bodies; k++) { /* either array may be missing (out of memory) */
+        if (ix->su)
+            free(ix->su[k]);
+        if (ix->sv)
+            free(ix->sv[k]);
+    }
     free(ix->su), free(ix->sv), free(ix->n_shell), free(ix->outline_reach);
     free(ix->wx), free(ix->wy), free(ix->start), free(ix->idx);
     free(ct->pairs), free(ct->out), free(ct->ox), free(ct->oy), free(ct->cand);

@@ -52,8 +52,8 @@ static int host_param_double(void *ctx, const char *name, double def, double *ou
     if (k == -2)
         return SPH2D_ERR_PARAM;
     *out = k >= 0 ? sph2d_paramset_get_double(in->given, (size_t)k) : def;
-    sph2d_paramset_set_double(in->effective, name, *out);
-    return SPH2D_OK;
+    /* the provenance must hold every value the plugin read */
+    return sph2d_paramset_set_double(in->effective, name, *out) == SPH2D_OK ? SPH2D_OK : SPH2D_ERR_NOMEM;
 }
 
 static int host_param_int(void *ctx, const char *name, int64_t def, int64_t *out)
@@ -63,8 +63,7 @@ static int host_param_int(void *ctx, const char *name, int64_t def, int64_t *out
     if (k == -2)
         return SPH2D_ERR_PARAM;
     *out = k >= 0 ? sph2d_paramset_get_int(in->given, (size_t)k) : def;
-    sph2d_paramset_set_int(in->effective, name, *out);
-    return SPH2D_OK;
+    return sph2d_paramset_set_int(in->effective, name, *out) == SPH2D_OK ? SPH2D_OK : SPH2D_ERR_NOMEM;
 }
 
 static int host_param_string(void *ctx, const char *name, const char *def, const char **out)
@@ -74,8 +73,8 @@ static int host_param_string(void *ctx, const char *name, const char *def, const
     if (k == -2)
         return SPH2D_ERR_PARAM;
     *out = k >= 0 ? sph2d_paramset_get_string(in->given, (size_t)k) : def;
-    if (*out != NULL)
-        sph2d_paramset_set_string(in->effective, name, *out);
+    if (*out != NULL && sph2d_paramset_set_string(in->effective, name, *out) != SPH2D_OK)
+        return SPH2D_ERR_NOMEM;
     return SPH2D_OK;
 }
 
@@ -138,6 +137,9 @@ int sph2d_instance_create(sph2d_registry *r, int kind, const sph2d_plugin_choice
         }
         if (len >= sizeof known)
             len = sizeof known - 1;
+        if (sph2d_registry_incomplete(r))
+            return sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: %s plugin '%s' not found: the "
+                                   "plugin search ran out of memory", where, kname, choice->id);
         return sph2d_error_set(err, SPH2D_ERR_INPUT,
                                "%s: unknown %s plugin '%s' (found: %s; see `sph2d plugins`)", where,
                                kname, choice->id, len ? known : "none");
@@ -168,7 +170,8 @@ int sph2d_instance_create(sph2d_registry *r, int kind, const sph2d_plugin_choice
     rc = info->create(&in->host, &state);
     if (rc != SPH2D_OK) {
         in->state = NULL; /* a failed create owns nothing we may destroy */
-        rc = sph2d_error_set(err, SPH2D_ERR_PLUGIN, "%s from %s: create() failed (%s): %s", pwhere,
+        rc = sph2d_error_set(err, rc == SPH2D_ERR_NOMEM ? SPH2D_ERR_NOMEM : SPH2D_ERR_PLUGIN,
+                             "%s from %s: create() failed (%s): %s", pwhere,
                              file, sph2d_status_name(rc),
                              in->last_error[0] ? in->last_error : "no message");
         sph2d_instance_free(in);
@@ -186,7 +189,9 @@ const sph2d_paramset *sph2d_instance_params(const sph2d_instance *in) { return i
 
 int sph2d_instance_fail(const sph2d_instance *in, int status, const char *call, sph2d_error *err)
 {
-    return sph2d_error_set(err, status == SPH2D_ERR_DOMAIN ? SPH2D_ERR_UNSTABLE : SPH2D_ERR_PLUGIN,
+    return sph2d_error_set(err, status == SPH2D_ERR_DOMAIN  ? SPH2D_ERR_UNSTABLE
+                                : status == SPH2D_ERR_NOMEM ? SPH2D_ERR_NOMEM
+                                                            : SPH2D_ERR_PLUGIN,
                            "%s: %s() failed (%s): %s", in->where, call, sph2d_status_name(status),
                            in->last_error[0] ? in->last_error : "no message");
 }

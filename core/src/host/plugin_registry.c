@@ -33,6 +33,7 @@ struct sph2d_registry {
     size_t n_pl, cap_pl;
     refusal *ref;
     size_t n_ref, cap_ref;
+    int nomem; /* a load ran out of memory: a plugin may be missing (sph2d_registry_incomplete) */
 };
 
 /* Grows a dynamic array to hold one more element; 0 on success. */
@@ -73,6 +74,8 @@ void sph2d_registry_free(sph2d_registry *r)
     free(r);
 }
 
+int sph2d_registry_incomplete(const sph2d_registry *r) { return r != NULL && r->nomem; }
+
 const char *sph2d_kind_name(int kind)
 {
     switch (kind) {
@@ -87,10 +90,15 @@ const char *sph2d_kind_name(int kind)
 /* Records a refusal and returns SPH2D_ERR_PLUGIN with the same text in err. */
 static int refuse(sph2d_registry *r, const char *path, sph2d_error *err, const char *reason)
 {
-    if (grow((void **)&r->ref, &r->cap_ref, r->n_ref, sizeof *r->ref) == 0) {
-        r->ref[r->n_ref].path = strdup(path);
-        r->ref[r->n_ref].reason = strdup(reason);
+    char *p = NULL, *why = NULL;
+    if (grow((void **)&r->ref, &r->cap_ref, r->n_ref, sizeof *r->ref) == 0 &&
+        (p = strdup(path)) != NULL && (why = strdup(reason)) != NULL) {
+        r->ref[r->n_ref].path = p;
+        r->ref[r->n_ref].reason = why;
         r->n_ref++;
+    } else {
+        free(p);
+        r->nomem = 1;
     }
     return sph2d_error_set(err, SPH2D_ERR_PLUGIN, "%s: refused: %s", path, reason);
 }
@@ -222,10 +230,16 @@ int sph2d_registry_load_file(sph2d_registry *r, const char *path, sph2d_error *e
     for (size_t k = 0; k < r->n_obj; k++)
         if (strcmp(r->obj[k].path, canon) == 0)
             return SPH2D_OK; /* already loaded (e.g. named explicitly and found on the path) */
+    char *kept = strdup(canon);
+    if (kept == NULL) {
+        r->nomem = 1;
+        return sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory", canon);
+    }
 
     dlerror();
     void *hd = dlopen(canon, RTLD_NOW | RTLD_LOCAL);
     if (hd == NULL) {
+        free(kept);
         char why[1024];
         const char *d = dlerror();
         snprintf(why, sizeof why, "not a loadable shared object (%s)", d ? d : "dlopen failed");
@@ -234,6 +248,7 @@ int sph2d_registry_load_file(sph2d_registry *r, const char *path, sph2d_error *e
     void *sym = dlsym(hd, SPH2D_ENTRY_SYMBOL);
     if (sym == NULL) {
         dlclose(hd);
+        free(kept);
         return refuse(r, canon, err, "no entry symbol " SPH2D_ENTRY_SYMBOL);
     }
     sph2d_plugin_entry_fn entry;
@@ -254,14 +269,17 @@ int sph2d_registry_load_file(sph2d_registry *r, const char *path, sph2d_error *e
         snprintf(why, sizeof why, "its plugin list is empty");
     if (why[0]) {
         dlclose(hd);
+        free(kept);
         return refuse(r, canon, err, why);
     }
     if (grow((void **)&r->obj, &r->cap_obj, r->n_obj, sizeof *r->obj) != 0) {
         dlclose(hd);
+        free(kept);
+        r->nomem = 1;
         return sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory", canon);
     }
     size_t oi = r->n_obj;
-    r->obj[oi].path = strdup(canon);
+    r->obj[oi].path = kept;
     r->obj[oi].handle = hd;
     r->n_obj++;
 
@@ -273,8 +291,10 @@ int sph2d_registry_load_file(sph2d_registry *r, const char *path, sph2d_error *e
             rc = refuse(r, canon, err, why);
             continue;
         }
-        if (grow((void **)&r->pl, &r->cap_pl, r->n_pl, sizeof *r->pl) != 0)
+        if (grow((void **)&r->pl, &r->cap_pl, r->n_pl, sizeof *r->pl) != 0) {
+            r->nomem = 1;
             return sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory", canon);
+        }
         r->pl[r->n_pl].info = p;
         r->pl[r->n_pl].object = oi;
         r->n_pl++;
@@ -309,14 +329,19 @@ int sph2d_registry_load_dir(sph2d_registry *r, const char *dir)
     while ((e = readdir(d)) != NULL) {
         if (!is_shared_object_name(e->d_name))
             continue;
-        if (grow((void **)&names, &cap, n, sizeof *names) != 0)
+        if (grow((void **)&names, &cap, n, sizeof *names) != 0) {
+            r->nomem = 1;
             break;
+        }
         names[n] = strdup(e->d_name);
         if (names[n] != NULL)
             n++;
+        else
+            r->nomem = 1;
     }
     closedir(d);
-    qsort(names, n, sizeof *names, cmp_str); /* a stable order: duplicates resolve the same way */
+    if (n > 0) /* a stable order: duplicates resolve the same way */
+        qsort(names, n, sizeof *names, cmp_str);
     for (size_t k = 0; k < n; k++) {
         char path[PATH_MAX];
         snprintf(path, sizeof path, "%s/%s", dir, names[k]);

@@ -95,6 +95,8 @@ static int write_state(hid_t f, const sph2d_sim *s, const sph2d_checkpoint *ck)
         H5Gclose(g);
     size_t nb = s->n_bodies, ncell = nb * N_BODY_COLS;
     double *rows = calloc(ncell ? ncell : 1, sizeof *rows);
+    if (rows == NULL)
+        errno = ENOMEM;
     bad |= rows == NULL;
     for (size_t b = 0; !bad && b < nb; b++) {
         const sph2d_rbody *r = &s->bodies[b];
@@ -135,7 +137,9 @@ int sph2d_checkpoint_save(const sph2d_sim *s, const char *path, const sph2d_chec
         int e = errno;
         bad |= H5Fclose(f) < 0;
         e = e ? e : errno;
-        if (bad)
+        if (bad && e == ENOMEM)
+            rc = sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory writing it", tmp);
+        else if (bad)
             rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot write%s%s", tmp, e ? ": " : "",
                                  e ? strerror(e) : " (disk full?)");
         else if (rename(tmp, path) != 0)

@@ -108,6 +108,7 @@ int sph2d_h5_link_names(hid_t group, char ***names, size_t *n)
 typedef struct namelist {
     char **v;
     size_t n, cap;
+    int nomem;
 } namelist;
 
 static herr_t attr_name_cb(hid_t loc, const char *name, const H5A_info_t *info, void *data)
@@ -118,27 +119,31 @@ static herr_t attr_name_cb(hid_t loc, const char *name, const H5A_info_t *info, 
     if (nl->n == nl->cap) {
         size_t cap = nl->cap ? 2 * nl->cap : 16;
         char **nv = realloc(nl->v, cap * sizeof *nv);
-        if (nv == NULL)
+        if (nv == NULL) {
+            nl->nomem = 1;
             return -1;
+        }
         nl->v = nv;
         nl->cap = cap;
     }
-    if ((nl->v[nl->n] = strdup(name)) == NULL)
+    if ((nl->v[nl->n] = strdup(name)) == NULL) {
+        nl->nomem = 1;
         return -1;
+    }
     nl->n++;
     return 0;
 }
 
 int sph2d_h5_attr_names(hid_t obj, char ***names, size_t *n)
 {
-    namelist nl = {NULL, 0, 0};
+    namelist nl = {NULL, 0, 0, 0};
     hsize_t idx = 0;
     herr_t st = H5Aiterate2(obj, H5_INDEX_NAME, H5_ITER_INC, &idx, attr_name_cb, &nl);
     if (st < 0) {
         sph2d_h5_names_free(nl.v, nl.n);
         *names = NULL;
         *n = 0;
-        return SPH2D_H5_FAIL;
+        return nl.nomem ? SPH2D_H5_NOMEM : SPH2D_H5_FAIL;
     }
     *names = nl.v;
     *n = nl.n;

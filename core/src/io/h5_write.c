@@ -1,5 +1,6 @@
 /* The HDF5 write helpers of h5io.h: checksummed files, datasets and fixed-length strings
  * (docs/case-format.md, "Checksums"). */
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -167,6 +168,8 @@ int sph2d_h5_write_dset_strings(hid_t loc, const char *name, size_t n, char *con
         return -1;
     char *buf = (n == 0 || width <= SIZE_MAX / n) ? calloc(n ? n : 1, width) : NULL;
     int rc = -1;
+    if (buf == NULL)
+        errno = ENOMEM; /* the caller's message says "out of memory", not "cannot write" */
     if (buf != NULL) {
         for (size_t i = 0; i < n; i++)
             if (v && v[i])

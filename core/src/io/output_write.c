@@ -112,6 +112,8 @@ static int release(sph2d_output *o)
 static int io_fail(const sph2d_output *o, sph2d_error *err, const char *what)
 {
     int e = errno;
+    if (e == ENOMEM)
+        return sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory writing %s", o->path, what);
     return sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot write %s%s%s", o->path, what,
                            e ? ": " : "", e ? strerror(e) : "");
 }
@@ -317,6 +319,8 @@ static int write_probe_columns(hid_t pg, const sph2d_probes *pr)
     double *v = malloc((n ? n : 1) * sizeof *v);
     int32_t *b = malloc((n ? n : 1) * sizeof *b);
     int rc = -1;
+    if (v == NULL || b == NULL)
+        errno = ENOMEM;
     if (v != NULL && b != NULL) {
         for (size_t k = 0; k < n; k++) {
             v[k] = sph2d_probe_support(pr, k);
