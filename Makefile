@@ -47,7 +47,7 @@ GSL_LIBS = $(shell pkg-config --libs gsl 2>/dev/null || echo -lgsl -lgslcblas -l
 CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 
 # ---------------------------------------------------------------- dependencies
-APT_PACKAGES := gcc make pkg-config libgsl-dev libhdf5-dev libcmocka-dev hdf5-tools
+APT_PACKAGES := gcc make pkg-config libgsl-dev libhdf5-dev libcmocka-dev hdf5-tools valgrind
 VENV := .venv
 PY := $(VENV)/bin/python
 DEPS_STAMP := $(VENV)/.sph2d-deps

@@ -194,3 +194,22 @@ def test_a_full_disk_is_exit_1_the_frames_stay_readable_and_the_run_resumes(sph2
                        for s, v in series.items())
             resumed += 1
     assert resumed >= 6
+
+
+def test_valgrind_finds_no_error_in_a_coarse_run(sph2d, tmp_path):
+    """memcheck on the coarse tank, two threads: no invalid access or uninitialised use, and
+    nothing definitely or indirectly lost (libgomp's thread set-up keeps one block, which
+    memcheck calls possibly lost)."""
+    import os
+    import shutil
+
+    valgrind = shutil.which("valgrind")
+    assert valgrind, "valgrind is missing: `make deps` installs it"
+    path = _build(tmp_path, "hydrostatic", "t_end=0.01", "average_from=0.005")
+    r = subprocess.run([valgrind, "--error-exitcode=9", "--leak-check=full",
+                        "--errors-for-leak-kinds=definite,indirect", sph2d, "run", str(path), "-o",
+                        str(tmp_path / "out.h5"), "--quiet", "--threads", "2"],
+                       capture_output=True, text=True, timeout=600,
+                       env=dict(os.environ, OMP_WAIT_POLICY="passive"))
+    assert r.returncode == 0, r.stderr[-4000:]
+    assert "ERROR SUMMARY: 0 errors" in r.stderr
