@@ -1,10 +1,12 @@
 /* The sph2d command line: run a case, list plugins, summarise a case or output file. */
+#include <errno.h>
 #include <getopt.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "sph2d/sph2d.h"
@@ -327,6 +329,9 @@ static int cmd_info(int argc, char **argv)
 
 /* ------------------------------------------------------------------ convert */
 
+/* The conversion reads a file without checksums, which HDF5 may crash or loop on when it is
+ * damaged: it runs in a child process, so that sph2d can say so (exit 2) and remove what the
+ * child left of NEW.h5.  SPH2D_CONVERT_TIMEOUT (seconds, default 600) bounds it. */
 static int cmd_convert(int argc, char **argv)
 {
     for (int k = 1; k < argc; k++) {
@@ -339,14 +344,44 @@ static int cmd_convert(int argc, char **argv)
     }
     if (argc != 3)
         return usage_error(USAGE_CONVERT, "%s", "convert needs OLD.h5 and NEW.h5");
-    sph2d_error err = {0};
-    int rc = sph2d_case_convert(argv[1], argv[2], &err);
-    if (rc != SPH2D_OK) {
-        fprintf(stderr, "sph2d: %s\n", err.message);
-        return sph2d_exit_code(rc);
+    const char *tv = getenv("SPH2D_CONVERT_TIMEOUT");
+    double limit = tv && atof(tv) > 0 ? atof(tv) : 600.0;
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid < 0) {
+        fprintf(stderr, "sph2d: cannot start the conversion: %s\n", strerror(errno));
+        return 1;
     }
-    fprintf(stderr, "sph2d: %s written (case format %d)\n", argv[2], SPH2D_CASE_FORMAT_VERSION);
-    return 0;
+    if (pid == 0) {
+        sph2d_error err = {0};
+        int rc = sph2d_case_convert(argv[1], argv[2], &err);
+        if (rc != SPH2D_OK)
+            fprintf(stderr, "sph2d: %s\n", err.message);
+        else
+            fprintf(stderr, "sph2d: %s written (case format %d)\n", argv[2], SPH2D_CASE_FORMAT_VERSION);
+        fflush(NULL);
+        _exit(sph2d_exit_code(rc));
+    }
+    double start = wall();
+    int status = 0;
+    pid_t got;
+    while ((got = waitpid(pid, &status, WNOHANG)) == 0 && wall() - start < limit)
+        nanosleep(&(struct timespec){0, 10000000}, NULL);
+    if (got == 0) {
+        kill(pid, SIGKILL);
+        waitpid(pid, &status, 0);
+        remove(argv[2]);
+        fprintf(stderr, "sph2d: %s: HDF5 did not finish reading it in %g s: the file is damaged "
+                        "(build the case again)\n", argv[1], limit);
+        return 2;
+    }
+    if (got < 0 || WIFSIGNALED(status)) {
+        remove(argv[2]);
+        fprintf(stderr, "sph2d: %s: reading it crashed HDF5 (signal %d): the file is damaged "
+                        "(build the case again)\n", argv[1], got < 0 ? 0 : WTERMSIG(status));
+        return 2;
+    }
+    return WEXITSTATUS(status);
 }
 
 static int dispatch(int argc, char **argv);

@@ -213,3 +213,39 @@ def test_valgrind_finds_no_error_in_a_coarse_run(sph2d, tmp_path):
                        env=dict(os.environ, OMP_WAIT_POLICY="passive"))
     assert r.returncode == 0, r.stderr[-4000:]
     assert "ERROR SUMMARY: 0 errors" in r.stderr
+
+
+def test_converting_damaged_format_1_files_never_crashes_or_hangs_sph2d(sph2d, tmp_path):
+    """`sph2d convert` reads files without checksums, which HDF5 may crash or loop on: the
+    conversion runs in a child process with a time limit, so each damaged copy ends with exit 0
+    or 2 (and no half-written NEW.h5), whatever HDF5 does."""
+    import os
+    import random
+
+    import h5py
+
+    path = _build(tmp_path, "hydrostatic", "t_end=0.01", "average_from=0.005")
+    old = tmp_path / "format1.h5"
+    with h5py.File(path, "r") as src, h5py.File(old, "w") as dst:  # h5py's defaults: format 1
+        for g in src:
+            src.copy(src[g], dst, name=g)
+        dst.attrs["format_version"] = 1
+        dst.attrs["title"] = "format 1"
+        for name in list(dst["particles"]):
+            data = dst["particles"][name][...]
+            del dst["particles"][name]
+            dst["particles"].create_dataset(name, data=data).attrs["units"] = "1"
+    data = old.read_bytes()
+    rng = random.Random(3)
+    env = dict(os.environ, SPH2D_CONVERT_TIMEOUT="5")
+    seen = set()
+    for i in range(120):
+        kind, b = mutate.mutant(data, rng)
+        m, new = tmp_path / "m.h5", tmp_path / "new.h5"
+        m.write_bytes(b)
+        new.unlink(missing_ok=True)
+        r = subprocess.run([sph2d, "convert", str(m), str(new)], capture_output=True, text=True, timeout=60, env=env)
+        assert r.returncode in (0, 2), (i, kind, r.returncode, r.stderr)
+        assert (r.returncode == 0) == new.exists(), (i, kind, r.stderr)
+        seen.add(r.returncode)
+    assert seen == {0, 2}
