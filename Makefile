@@ -184,8 +184,9 @@ $(BUILD)/tests/%: core/tests/%.c $(wildcard core/tests/*.h) $(LIB) $(HEADERS)
 # Sleeping OpenMP waits: spinning threads collapse when another job shares the two cores.
 # The C tests' threads sleep at barriers; sphval's runner chooses for the runs of the pytest
 # tests (sphval.solver.wait_policy: spinning while the cores are idle is 3x faster here).
-TEST_ENV := SPH2D_BUILD=$(abspath $(BUILD)) SPH2D_PLUGIN_PATH= OMP_NUM_THREADS=2 \
-  ASAN_OPTIONS=detect_leaks=0:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1
+# (verify_asan_link_order=0: the reliability tests preload an object before ASan's runtime)
+TEST_ENV := SPH2D_BUILD=$(abspath $(BUILD)) SPH2D_PLUGIN_PATH= OMP_NUM_THREADS=2 SPH2D_SANITIZE=$(SANITIZE) \
+  ASAN_OPTIONS=detect_leaks=0:abort_on_error=0:verify_asan_link_order=0 UBSAN_OPTIONS=print_stacktrace=1
 
 test: $(DEPS_STAMP)
 	@$(MAKE) --no-print-directory test-c test-py test-oom

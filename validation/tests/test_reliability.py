@@ -203,6 +203,8 @@ def test_valgrind_finds_no_error_in_a_coarse_run(sph2d, tmp_path):
     import os
     import shutil
 
+    if os.environ.get("SPH2D_SANITIZE") == "1":
+        pytest.skip("this build runs under ASan, which valgrind cannot run (ASan checks the same)")
     valgrind = shutil.which("valgrind")
     assert valgrind, "valgrind is missing: `make deps` installs it"
     path = _build(tmp_path, "hydrostatic", "t_end=0.01", "average_from=0.005")
