@@ -52,7 +52,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 DEPS_STAMP := $(VENV)/.sph2d-deps
 
-.PHONY: all deps apt-deps build-all test test-c test-py test-oom report bench bench-compare install clean lib cli plugins fuzz
+.PHONY: all deps apt-deps build-all test test-c test-py test-oom test-ci-san report bench bench-compare install clean lib cli plugins fuzz
 
 all: $(DEPS_STAMP)
 	@$(MAKE) --no-print-directory build-all
@@ -191,8 +191,12 @@ TEST_ENV := SPH2D_BUILD=$(abspath $(BUILD)) SPH2D_PLUGIN_PATH= OMP_NUM_THREADS=2
 test: $(DEPS_STAMP)
 	@$(MAKE) --no-print-directory test-c test-py test-oom
 
-test-c: build-all $(TEST_BIN) $(TEST_PLUGIN_SO)
-	@fail=0; for t in $(TEST_BIN); do \
+# TEST_SELECT="abi case_io": only those CMocka tests
+TEST_SELECT ?=
+TEST_RUN := $(if $(TEST_SELECT),$(TEST_SELECT:%=$(BUILD)/tests/test_%),$(TEST_BIN))
+
+test-c: build-all $(TEST_RUN) $(TEST_PLUGIN_SO)
+	@fail=0; for t in $(TEST_RUN); do \
 	  echo "== $$t"; $(TEST_ENV) OMP_WAIT_POLICY=passive $$t || fail=1; \
 	done; [ $$fail = 0 ] || { echo "CMocka tests FAILED"; exit 1; }
 
@@ -207,6 +211,15 @@ test-oom: $(DEPS_STAMP)
 	@$(MAKE) --no-print-directory BUILD=$(OOM_BUILD) SANITIZE=1 ALLOC_FAULT=1 build-all
 	SPH2D_BUILD=$(abspath $(OOM_BUILD)) SPH2D_PLUGIN_PATH= OMP_NUM_THREADS=2 OMP_WAIT_POLICY=passive \
 	  $(PY) core/tests/oom/check.py
+
+# CI's sanitizer pass (.ci/run, after make test): the CMocka tests of the parsers, the ABI and
+# the plugins under ASan + UBSan, on test-oom's sanitized core (its fault injection is idle
+# unless asked), so only the tests compile again.  The four stepping-heavy tests (bodies,
+# boundary, contact, physics) take 6 minutes under ASan here: `make test-c SANITIZE=1` runs
+# them, not CI.
+CI_SAN_TESTS := abi case_io eos kernels neighbors rheology
+test-ci-san: $(DEPS_STAMP)
+	@$(MAKE) --no-print-directory BUILD=$(OOM_BUILD) SANITIZE=1 ALLOC_FAULT=1 TEST_SELECT="$(CI_SAN_TESTS)" test-c
 
 # ---------------------------------------------------------------- report, bench
 report: $(DEPS_STAMP)
