@@ -47,7 +47,7 @@ GSL_LIBS = $(shell pkg-config --libs gsl 2>/dev/null || echo -lgsl -lgslcblas -l
 CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 
 # ---------------------------------------------------------------- dependencies
-APT_PACKAGES := gcc make pkg-config libgsl-dev libhdf5-dev libcmocka-dev hdf5-tools valgrind
+APT_PACKAGES := gcc g++ make pkg-config libgsl-dev libhdf5-dev libcmocka-dev hdf5-tools valgrind
 VENV := .venv
 PY := $(VENV)/bin/python
 DEPS_STAMP := $(VENV)/.sph2d-deps
@@ -100,7 +100,10 @@ PLUGIN_SO := $(PLUGIN_NAMES:%=$(BUILD)/plugins/%.so)
 TEST_SRC := $(wildcard core/tests/test_*.c)
 TEST_BIN := $(TEST_SRC:core/tests/%.c=$(BUILD)/tests/%)
 TEST_PLUGIN_SRC := $(wildcard core/tests/plugins/*.c)
-TEST_PLUGIN_SO := $(TEST_PLUGIN_SRC:core/tests/plugins/%.c=$(BUILD)/tests/plugins/%.so)
+# fixtures written in C++ (plugin.h compiles as C++17; the entry keeps its C name)
+TEST_PLUGIN_CXX := $(wildcard core/tests/plugins/*.cpp)
+TEST_PLUGIN_SO := $(TEST_PLUGIN_SRC:core/tests/plugins/%.c=$(BUILD)/tests/plugins/%.so) \
+  $(TEST_PLUGIN_CXX:core/tests/plugins/%.cpp=$(BUILD)/tests/plugins/%.so)
 # LD_PRELOAD objects of the reliability tests (a disk that fills up, a read-only folder)
 TEST_PRELOAD_SO := $(patsubst core/tests/preload/%.c,$(BUILD)/tests/preload/%.so,$(wildcard core/tests/preload/*.c))
 HEADERS := $(wildcard core/include/sph2d/*.h) $(wildcard core/src/*.h core/src/*/*.h)
@@ -167,6 +170,13 @@ $(BUILD)/tests/plugins/%.so: core/tests/plugins/%.c $(wildcard core/tests/plugin
 	@mkdir -p $(dir $@)
 	$(call say,PLUGIN,$@)
 	$(Q)$(CC) $(CFLAGS_ALL) -fvisibility=hidden -Icore/include -shared -o $@ $< -lm
+
+CXX ?= g++
+$(BUILD)/tests/plugins/%.so: core/tests/plugins/%.cpp core/include/sph2d/plugin.h
+	@mkdir -p $(dir $@)
+	$(call say,PLUGIN,$@)
+	$(Q)$(CXX) -std=c++17 $(OPT) -Wall -Wextra -pedantic -Werror -fPIC -fvisibility=hidden $(SANFLAGS) \
+	  -Icore/include -shared -o $@ $< -lm
 
 $(BUILD)/tests/preload/%.so: core/tests/preload/%.c
 	@mkdir -p $(dir $@)

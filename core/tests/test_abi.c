@@ -1,4 +1,6 @@
 /* Tests of the plugin loader: the stock plugins load, objects built wrong are refused. */
+#include <math.h>
+
 #include "testutil.h"
 
 static sph2d_registry *stock(void)
@@ -139,6 +141,88 @@ static void test_create_failure(void **st)
     sph2d_registry_free(r);
 }
 
+/* A plugin requiring a host capability this host lacks is refused, not run wrong. */
+static void test_required_capabilities(void **st)
+{
+    (void)st;
+    expect_refused("needs_host", "requires host capabilities 0x100");
+}
+
+/* Parameter specs are checked when the object loads: size, name, default inside bounds. */
+static void test_parameter_specs(void **st)
+{
+    (void)st;
+    expect_refused("spec_badname", "invalid name 'Scale factor'");
+    expect_refused("spec_badsize", "struct_size 8");
+    expect_refused("spec_outside", "a default outside its own bounds (default 1, bounds [2, inf])");
+}
+
+/* An instance whose create() reads a default other than its spec's fails, naming both. */
+static void test_spec_default_mismatch(void **st)
+{
+    (void)st;
+    sph2d_registry *r = stock();
+    sph2d_plugin_choice c = choice("spec_mismatch");
+    c.file = strdup(tu_path("tests/plugins/spec_mismatch.so"));
+    sph2d_instance *in = NULL;
+    sph2d_error err = {0};
+    int rc = sph2d_instance_create(r, SPH2D_KIND_KERNEL, &c, "case.h5: /plugins/kernel", &in, &err);
+    assert_int_equal(rc, SPH2D_ERR_PLUGIN);
+    assert_null(in);
+    if (!strstr(err.message, "reads parameter 'scale' with the default 2, its spec declares 1"))
+        fail_msg("message: %s", err.message);
+    free(c.file);
+    sph2d_paramset_free(c.params);
+    sph2d_registry_free(r);
+}
+
+/* Makes an instance of kernel `id` from `file` and evaluates it at q = 0.5. */
+static double kernel_at_half(sph2d_registry *r, const char *file, const char *id)
+{
+    sph2d_plugin_choice c = choice(id);
+    c.file = strdup(tu_path(file));
+    sph2d_instance *in = NULL;
+    sph2d_error err = {0};
+    int rc = sph2d_instance_create(r, SPH2D_KIND_KERNEL, &c, "test", &in, &err);
+    if (rc != SPH2D_OK)
+        fail_msg("%s: %s", id, err.message);
+    const sph2d_kernel_plugin *k = (const sph2d_kernel_plugin *)sph2d_instance_info(in);
+    double q = 0.5, w = NAN;
+    assert_int_equal(k->evaluate(sph2d_instance_state(in), 1, &q, &w, NULL), SPH2D_OK);
+    sph2d_instance_free(in);
+    free(c.file);
+    sph2d_paramset_free(c.params);
+    return w;
+}
+
+/* A descriptor of a later minor version (a larger struct) loads and runs: minor versions
+ * only append fields. */
+static void test_newer_minor_version(void **st)
+{
+    (void)st;
+    sph2d_registry *r = stock();
+    const char *file = NULL;
+    assert_true(kernel_at_half(r, "tests/plugins/newer_minor.so", "newer_minor") > 0.3);
+    const sph2d_plugin_info *p = sph2d_registry_find(r, SPH2D_KIND_KERNEL, "newer_minor", &file);
+    assert_non_null(p);
+    assert_int_equal(SPH2D_ABI_MINOR_OF(p->abi_version), 9);
+    assert_int_equal(p->struct_size, sizeof(sph2d_kernel_plugin) + 32);
+    assert_int_equal(sph2d_registry_refused_count(r), 0);
+    sph2d_registry_free(r);
+}
+
+/* A plugin written in C++17 against plugin.h (tests/plugins/cpp_kernel.cpp) loads, and its
+ * Wendland C2 kernel agrees with the stock C one. */
+static void test_cpp_plugin(void **st)
+{
+    (void)st;
+    sph2d_registry *r = stock();
+    double w_cpp = kernel_at_half(r, "tests/plugins/cpp_kernel.so", "cpp_wendland");
+    double w_c = kernel_at_half(r, "plugins/kernel-wendland.so", "wendland");
+    assert_true(fabs(w_cpp - w_c) < 1e-14);
+    sph2d_registry_free(r);
+}
+
 static void test_parameter_checks(void **st)
 {
     (void)st;
@@ -223,6 +307,9 @@ int main(void)
         cmocka_unit_test(test_not_a_shared_object), cmocka_unit_test(test_two_plugins_in_one_object),
         cmocka_unit_test(test_create_failure),      cmocka_unit_test(test_parameter_checks),
         cmocka_unit_test(test_search_path_env),
+        cmocka_unit_test(test_required_capabilities), cmocka_unit_test(test_parameter_specs),
+        cmocka_unit_test(test_spec_default_mismatch), cmocka_unit_test(test_newer_minor_version),
+        cmocka_unit_test(test_cpp_plugin),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

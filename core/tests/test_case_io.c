@@ -9,6 +9,10 @@
 
 #include "testutil.h"
 
+#define STR_(x) #x
+#define STR(x) STR_(x)
+#define ABI_TEXT STR(SPH2D_ABI_MAJOR_NUM) "." STR(SPH2D_ABI_MINOR_NUM)
+
 /* ------------------------------------------------------------------ fixtures */
 
 /* Every test must leave HDF5 as it found it: no file, group, dataset or attribute left
@@ -1418,7 +1422,7 @@ static void test_output_complete(void **state)
     const struct {
         const char *obj, *name, *want;
     } strs[] = {{".", "status", "completed"}, {".", "message", ""},
-                {"/frames/000002/kind", "units", "1"}, {"/provenance", "abi_version", "1.1"},
+                {"/frames/000002/kind", "units", "1"}, {"/provenance", "abi_version", ABI_TEXT},
                 {"/provenance", "sph2d_version", SPH2D_VERSION},
                 {"/provenance", "case_file", "case.h5"}, {"/provenance/plugins/eos", "id", "tait"},
                 {"/provenance", "pair_loop", sph2d_pair_loop_build()},

@@ -47,4 +47,6 @@ def test_readme_plugin_builds_out_of_tree(prefix, tmp_path):
                        capture_output=True, text=True)
     assert r.returncode == 0
     line = next(l for l in r.stdout.splitlines() if "eos-linear.so" in l)
-    assert line.split()[:4] == ["eos", "linear", "1.0.0", "1.1"]
+    abi = re.search(r"plugin ABI (\d+\.\d+)", subprocess.run([str(prefix / "bin/sph2d"), "--version"],
+                                                           capture_output=True, text=True).stdout).group(1)
+    assert line.split()[:4] == ["eos", "linear", "1.0.0", abi]

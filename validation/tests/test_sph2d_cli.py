@@ -1,5 +1,6 @@
 """End-to-end tests of the sph2d command line: run, plugins, info, exit codes, signals."""
 
+import re
 import signal
 import subprocess
 import time
@@ -80,7 +81,8 @@ def test_dam_break_runs_end_to_end(sph2d, case_file, tmp_path):
         assert f["series/probes/pressure"].shape == (d["time"].shape[0], 1)
         assert f["series/probes/height"].shape == (d["time"].shape[0], 1)
         prov = f["provenance"]
-        assert text(prov.attrs["sph2d_version"]) and text(prov.attrs["abi_version"]) == "1.1"
+        abi = re.search(r"plugin ABI (\d+\.\d+)", run(sph2d, "--version").stdout).group(1)
+        assert text(prov.attrs["sph2d_version"]) and text(prov.attrs["abi_version"]) == abi
         assert text(prov["plugins/eos"].attrs["id"]) == "tait"
         assert prov["plugins/eos"].attrs["gamma"] == 7.0  # the default, recorded
     xdmf = out.with_suffix(".xdmf")

@@ -48,8 +48,10 @@ extern "C" {
 
 /* ------------------------------------------------------------------ versions */
 
+#define SPH2D_ABI_MAJOR_NUM 1 /* the same as plain numbers, for the preprocessor */
+#define SPH2D_ABI_MINOR_NUM 2
 #define SPH2D_ABI_MAJOR 1u
-#define SPH2D_ABI_MINOR 1u
+#define SPH2D_ABI_MINOR 2u
 /* major in the high 16 bits, minor in the low 16 bits */
 #define SPH2D_ABI_VERSION ((SPH2D_ABI_MAJOR << 16) | SPH2D_ABI_MINOR)
 #define SPH2D_ABI_MAJOR_OF(v) ((uint32_t)(v) >> 16)
@@ -83,6 +85,25 @@ typedef enum sph2d_status {
     SPH2D_ERR_INTERNAL = 5,    /* anything else; the message says what */
     SPH2D_ERR_ABI = 6          /* version or layout mismatch */
 } sph2d_status;
+
+/* Layout checks that compile as C11 and as C++11 and later (plugins may be written in C++). */
+#ifdef __cplusplus
+#define SPH2D_STATIC_ASSERT(cond, msg) static_assert(cond, msg)
+#else
+#define SPH2D_STATIC_ASSERT(cond, msg) _Static_assert(cond, msg)
+#endif
+
+/* The particle kinds a plugin sees (sph2d_pair_batch kind_a and kind_b, the case file's
+ * /particles/kind): a fluid particle (continuity, momentum, EOS), or a boundary particle (a
+ * fixed wall, or a rigid body's surface; its density and pressure come from the wall
+ * model).  Later phases (solid, granular) take new values: a plugin MUST treat a kind it does
+ * not know like a boundary, or refuse it with an error. */
+enum { SPH2D_PARTICLE_FLUID = 0, SPH2D_PARTICLE_BOUNDARY = 1 };
+
+/* Host capabilities a plugin can require (sph2d_plugin_info.required): a host refuses a
+ * plugin requiring a bit it does not know, rather than run it wrong.  ABI 1.2 defines none:
+ * a plugin needing a feature of a later host sets that host's bit. */
+#define SPH2D_HOST_CAPABILITIES 0u
 
 /* Plugin kinds. */
 typedef enum sph2d_kind {
@@ -165,7 +186,10 @@ typedef struct sph2d_plugin_info {
     uint32_t struct_size;   /* sizeof the whole kind-specific descriptor */
     uint32_t abi_version;   /* SPH2D_ABI_VERSION the plugin was built with */
     uint32_t kind;          /* sph2d_kind */
-    uint32_t reserved;      /* 0 */
+    union {                 /* host capabilities it needs (SPH2D_HOST_CAPABILITIES), 0 for */
+        uint32_t required;  /* none; the field was "reserved, 0" before ABI 1.2, so earlier */
+        uint32_t reserved;  /* plugins have 0, and their source (.reserved = 0) still builds */
+    };
     const char *id;         /* [a-z0-9_-]+, unique per kind among loaded plugins */
     const char *version;    /* the plugin's own version, e.g. "1.2.0" */
     const char *description; /* one line */
@@ -253,7 +277,7 @@ typedef struct sph2d_pair_block {
     double rho_a;         /* density of a [kg m^-3] */
     double p_a;           /* pressure of a [Pa] */
     double c_a;           /* sound speed of a [m s^-1] */
-    uint32_t kind_a;      /* sph2d particle kind of a (0 fluid, 1 boundary, ...) */
+    uint32_t kind_a;      /* particle kind of a (SPH2D_PARTICLE_FLUID, _BOUNDARY, ...) */
     uint32_t reserved;    /* 0 */
     const double *dx, *dy;   /* x_ab [m], n each */
     const double *r2;        /* |x_ab|^2 [m^2] */
@@ -263,7 +287,7 @@ typedef struct sph2d_pair_block {
     const double *c_b;       /* [m s^-1] */
     const double *mass_b;    /* [kg m^-1] */
     const double *f;         /* F_ab [m^-4] */
-    const uint8_t *kind_b;   /* particle kind of each b */
+    const uint8_t *kind_b;   /* particle kind of each b (SPH2D_PARTICLE_*) */
 } sph2d_pair_block;
 
 /* Outputs of pair_terms(), n each, host-owned.  The host adds to a's acceleration
@@ -504,9 +528,16 @@ typedef const sph2d_plugin_list *(*sph2d_plugin_entry_fn)(uint32_t host_abi_vers
 
 /* Defines the entry symbol of an object whose plugins are in the static list `list`: it
  * returns &list to a host of the same major ABI version and NULL to any other. */
+#ifdef __cplusplus
+#define SPH2D_EXTERN_C extern "C"
+#else
+#define SPH2D_EXTERN_C
+#endif
 #define SPH2D_DEFINE_ENTRY(list)                                                              \
-    SPH2D_PLUGIN_EXPORT const sph2d_plugin_list *sph2d_plugin_entry(uint32_t host_abi_version); \
-    SPH2D_PLUGIN_EXPORT const sph2d_plugin_list *sph2d_plugin_entry(uint32_t host_abi_version) \
+    SPH2D_EXTERN_C SPH2D_PLUGIN_EXPORT const sph2d_plugin_list *sph2d_plugin_entry(           \
+        uint32_t host_abi_version);                                                           \
+    SPH2D_EXTERN_C SPH2D_PLUGIN_EXPORT const sph2d_plugin_list *sph2d_plugin_entry(           \
+        uint32_t host_abi_version)                                                            \
     {                                                                                         \
         return SPH2D_ABI_MAJOR_OF(host_abi_version) == SPH2D_ABI_MAJOR ? &(list) : NULL;      \
     }
@@ -534,33 +565,33 @@ typedef const sph2d_plugin_list *(*sph2d_plugin_entry_fn)(uint32_t host_abi_vers
 #define SPH2D_CONTACT_PLUGIN_SIZE_V1_0 80u
 #define SPH2D_CONTACT_PLUGIN_SIZE_V1_1 96u /* the first contact layout a host calls */
 
-_Static_assert(sizeof(sph2d_plugin_list) == SPH2D_PLUGIN_LIST_SIZE_V1_0, "plugin_list layout");
-_Static_assert(sizeof(sph2d_plugin_info) == SPH2D_PLUGIN_INFO_SIZE_V1_0, "plugin_info layout");
-_Static_assert(sizeof(sph2d_param_spec) == SPH2D_PARAM_SPEC_SIZE_V1_0, "param_spec layout");
-_Static_assert(sizeof(sph2d_host) == SPH2D_HOST_SIZE_V1_0, "host layout");
-_Static_assert(sizeof(sph2d_kernel_plugin) == SPH2D_KERNEL_PLUGIN_SIZE_V1_0, "kernel layout");
-_Static_assert(sizeof(sph2d_eos_plugin) == SPH2D_EOS_PLUGIN_SIZE_V1_0, "eos layout");
-_Static_assert(sizeof(sph2d_rheology_plugin) == SPH2D_RHEOLOGY_PLUGIN_SIZE_V1_0, "rheology layout");
-_Static_assert(sizeof(sph2d_contact_plugin) == SPH2D_CONTACT_PLUGIN_SIZE_V1_1, "contact layout");
-_Static_assert(offsetof(sph2d_contact_plugin, mode) == SPH2D_CONTACT_PLUGIN_SIZE_V1_0, "1.1 appended");
-_Static_assert(sizeof(sph2d_rheology_caps) == 32, "rheology_caps layout");
-_Static_assert(sizeof(sph2d_pair_block) == 144, "pair_block layout");
-_Static_assert(sizeof(sph2d_pair_terms) == 24, "pair_terms layout");
-_Static_assert(sizeof(sph2d_particle_block) == 112, "particle_block layout");
-_Static_assert(sizeof(sph2d_stress_out) == 64, "stress_out layout");
-_Static_assert(sizeof(sph2d_body_state) == 72, "body_state layout");
-_Static_assert(sizeof(sph2d_contact_in) == 168, "contact_in layout");
-_Static_assert(sizeof(sph2d_contact_out) == 112, "contact_out layout");
-_Static_assert(sizeof(sph2d_contact_side) == 88, "contact_side layout");
-_Static_assert(sizeof(sph2d_contact_pair) == 216, "contact_pair layout");
-_Static_assert(sizeof(sph2d_contact_response) == 112, "contact_response layout");
-_Static_assert(sizeof(sph2d_contact_batch) == 88, "contact_batch layout");
-_Static_assert(offsetof(sph2d_kernel_plugin, info) == 0, "info first");
-_Static_assert(offsetof(sph2d_eos_plugin, info) == 0, "info first");
-_Static_assert(offsetof(sph2d_rheology_plugin, info) == 0, "info first");
-_Static_assert(offsetof(sph2d_contact_plugin, info) == 0, "info first");
-_Static_assert(offsetof(sph2d_plugin_info, create) == 56, "create offset");
-_Static_assert(offsetof(sph2d_host, param_double) == 16, "host callbacks offset");
+SPH2D_STATIC_ASSERT(sizeof(sph2d_plugin_list) == SPH2D_PLUGIN_LIST_SIZE_V1_0, "plugin_list layout");
+SPH2D_STATIC_ASSERT(sizeof(sph2d_plugin_info) == SPH2D_PLUGIN_INFO_SIZE_V1_0, "plugin_info layout");
+SPH2D_STATIC_ASSERT(sizeof(sph2d_param_spec) == SPH2D_PARAM_SPEC_SIZE_V1_0, "param_spec layout");
+SPH2D_STATIC_ASSERT(sizeof(sph2d_host) == SPH2D_HOST_SIZE_V1_0, "host layout");
+SPH2D_STATIC_ASSERT(sizeof(sph2d_kernel_plugin) == SPH2D_KERNEL_PLUGIN_SIZE_V1_0, "kernel layout");
+SPH2D_STATIC_ASSERT(sizeof(sph2d_eos_plugin) == SPH2D_EOS_PLUGIN_SIZE_V1_0, "eos layout");
+SPH2D_STATIC_ASSERT(sizeof(sph2d_rheology_plugin) == SPH2D_RHEOLOGY_PLUGIN_SIZE_V1_0, "rheology layout");
+SPH2D_STATIC_ASSERT(sizeof(sph2d_contact_plugin) == SPH2D_CONTACT_PLUGIN_SIZE_V1_1, "contact layout");
+SPH2D_STATIC_ASSERT(offsetof(sph2d_contact_plugin, mode) == SPH2D_CONTACT_PLUGIN_SIZE_V1_0, "1.1 appended");
+SPH2D_STATIC_ASSERT(sizeof(sph2d_rheology_caps) == 32, "rheology_caps layout");
+SPH2D_STATIC_ASSERT(sizeof(sph2d_pair_block) == 144, "pair_block layout");
+SPH2D_STATIC_ASSERT(sizeof(sph2d_pair_terms) == 24, "pair_terms layout");
+SPH2D_STATIC_ASSERT(sizeof(sph2d_particle_block) == 112, "particle_block layout");
+SPH2D_STATIC_ASSERT(sizeof(sph2d_stress_out) == 64, "stress_out layout");
+SPH2D_STATIC_ASSERT(sizeof(sph2d_body_state) == 72, "body_state layout");
+SPH2D_STATIC_ASSERT(sizeof(sph2d_contact_in) == 168, "contact_in layout");
+SPH2D_STATIC_ASSERT(sizeof(sph2d_contact_out) == 112, "contact_out layout");
+SPH2D_STATIC_ASSERT(sizeof(sph2d_contact_side) == 88, "contact_side layout");
+SPH2D_STATIC_ASSERT(sizeof(sph2d_contact_pair) == 216, "contact_pair layout");
+SPH2D_STATIC_ASSERT(sizeof(sph2d_contact_response) == 112, "contact_response layout");
+SPH2D_STATIC_ASSERT(sizeof(sph2d_contact_batch) == 88, "contact_batch layout");
+SPH2D_STATIC_ASSERT(offsetof(sph2d_kernel_plugin, info) == 0, "info first");
+SPH2D_STATIC_ASSERT(offsetof(sph2d_eos_plugin, info) == 0, "info first");
+SPH2D_STATIC_ASSERT(offsetof(sph2d_rheology_plugin, info) == 0, "info first");
+SPH2D_STATIC_ASSERT(offsetof(sph2d_contact_plugin, info) == 0, "info first");
+SPH2D_STATIC_ASSERT(offsetof(sph2d_plugin_info, create) == 56, "create offset");
+SPH2D_STATIC_ASSERT(offsetof(sph2d_host, param_double) == 16, "host callbacks offset");
 #endif
 
 #ifdef __cplusplus

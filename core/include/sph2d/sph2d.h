@@ -81,8 +81,8 @@ int sph2d_param_check_value(const sph2d_param_spec *spec, double v, const char *
 
 /* Particle kinds (the /particles/kind array). */
 enum {
-    SPH2D_FLUID = 0,   /* fluid particle: continuity, momentum, EOS */
-    SPH2D_BOUNDARY = 1 /* boundary particle: a fixed wall, or part of body k when
+    SPH2D_FLUID = SPH2D_PARTICLE_FLUID,      /* fluid particle: continuity, momentum, EOS */
+    SPH2D_BOUNDARY = SPH2D_PARTICLE_BOUNDARY /* boundary particle: a fixed wall, or part of body k when
                           /particles/body = k >= 0; continuity and EOS (dynamic boundary,
                           SPHYSICS), or pressure from the fluid (boundary_model adami, mdbc) */
 };

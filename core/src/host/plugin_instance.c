@@ -45,9 +45,43 @@ static long lookup(sph2d_instance *in, const char *name, int want)
     return k;
 }
 
+/* A plugin reads what its spec declares (`sph2d plugins --verbose` shows the spec, and the
+ * case file is checked against it): a parameter it reads that the spec does not declare, or
+ * with another default than the spec's, is a plugin bug, refused with SPH2D_ERR_PLUGIN. */
+static int spec_agrees(sph2d_instance *in, const char *name, int type, double def, const char *sdef)
+{
+    const sph2d_param_spec *sp = NULL;
+    for (size_t k = 0; in->info->params && in->info->params[k] && !sp; k++)
+        if (strcmp(in->info->params[k]->name, name) == 0)
+            sp = in->info->params[k];
+    char msg[512] = "";
+    if (sp == NULL)
+        snprintf(msg, sizeof msg, "it reads parameter '%s', which its parameter specs do not "
+                 "declare", name);
+    else if (sp->type != (uint32_t)type && !(type == SPH2D_PARAM_DOUBLE && sp->type == SPH2D_PARAM_INT))
+        snprintf(msg, sizeof msg, "it reads parameter '%s' as %s, its spec declares %s", name,
+                 type_word(type), type_word((int)sp->type));
+    else if (!(sp->flags & SPH2D_PARAM_REQUIRED) && type != SPH2D_PARAM_STRING && def != sp->default_value)
+        snprintf(msg, sizeof msg, "it reads parameter '%s' with the default %.17g, its spec "
+                 "declares %.17g", name, def, sp->default_value);
+    else if (!(sp->flags & SPH2D_PARAM_REQUIRED) && type == SPH2D_PARAM_STRING &&
+             strcmp(sdef ? sdef : "", sp->default_string ? sp->default_string : "") != 0)
+        snprintf(msg, sizeof msg, "it reads parameter '%s' with the default \"%s\", its spec "
+                 "declares \"%s\"", name, sdef ? sdef : "", sp->default_string ? sp->default_string : "");
+    if (msg[0] == '\0')
+        return SPH2D_OK;
+    pthread_mutex_lock(&in->lock);
+    in->last_status = SPH2D_ERR_PLUGIN;
+    snprintf(in->last_error, sizeof in->last_error, "%s", msg);
+    pthread_mutex_unlock(&in->lock);
+    return SPH2D_ERR_PLUGIN;
+}
+
 static int host_param_double(void *ctx, const char *name, double def, double *out)
 {
     sph2d_instance *in = ctx;
+    if (spec_agrees(in, name, SPH2D_PARAM_DOUBLE, def, NULL) != SPH2D_OK)
+        return SPH2D_ERR_PLUGIN;
     long k = lookup(in, name, SPH2D_PARAM_DOUBLE);
     if (k == -2)
         return SPH2D_ERR_PARAM;
@@ -59,6 +93,8 @@ static int host_param_double(void *ctx, const char *name, double def, double *ou
 static int host_param_int(void *ctx, const char *name, int64_t def, int64_t *out)
 {
     sph2d_instance *in = ctx;
+    if (spec_agrees(in, name, SPH2D_PARAM_INT, (double)def, NULL) != SPH2D_OK)
+        return SPH2D_ERR_PLUGIN;
     long k = lookup(in, name, SPH2D_PARAM_INT);
     if (k == -2)
         return SPH2D_ERR_PARAM;
@@ -69,6 +105,8 @@ static int host_param_int(void *ctx, const char *name, int64_t def, int64_t *out
 static int host_param_string(void *ctx, const char *name, const char *def, const char **out)
 {
     sph2d_instance *in = ctx;
+    if (spec_agrees(in, name, SPH2D_PARAM_STRING, 0.0, def) != SPH2D_OK)
+        return SPH2D_ERR_PLUGIN;
     long k = lookup(in, name, SPH2D_PARAM_STRING);
     if (k == -2)
         return SPH2D_ERR_PARAM;

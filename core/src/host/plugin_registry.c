@@ -3,6 +3,7 @@
 #include <dirent.h>
 #include <dlfcn.h>
 #include <limits.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -154,6 +155,67 @@ static int valid_id(const char *id)
     return 1;
 }
 
+/* A parameter name: lower_snake_case, 1-63 characters. */
+static int valid_param_name(const char *n)
+{
+    if (n == NULL || *n == '\0' || strlen(n) >= 64 || !(*n >= 'a' && *n <= 'z'))
+        return 0;
+    for (const char *c = n; *c; c++)
+        if (!((*c >= 'a' && *c <= 'z') || (*c >= '0' && *c <= '9') || *c == '_'))
+            return 0;
+    return 1;
+}
+
+/* Checks a plugin's parameter specs (plugin.h, sph2d_param_spec): each of a size at least
+ * ABI 1.0's, a valid and unique name, a known type, and a default inside its own bounds (a
+ * required parameter has none to check). */
+static int check_specs(const char *kind, const char *id, const sph2d_param_spec *const *specs,
+                       char *why, size_t len)
+{
+    for (size_t k = 0; specs && specs[k]; k++) {
+        const sph2d_param_spec *sp = specs[k];
+        if (sp->struct_size < SPH2D_PARAM_SPEC_SIZE_V1_0) {
+            snprintf(why, len, "%s '%s': parameter spec %zu has struct_size %u (ABI 1.0's is %u)",
+                     kind, id, k, sp->struct_size, SPH2D_PARAM_SPEC_SIZE_V1_0);
+            return 1;
+        }
+        if (!valid_param_name(sp->name)) {
+            snprintf(why, len, "%s '%s': parameter spec %zu has an invalid name '%s' (want "
+                     "lower_snake_case, 1-63 characters)", kind, id, k, sp->name ? sp->name : "(null)");
+            return 1;
+        }
+        for (size_t j = 0; j < k; j++)
+            if (strcmp(specs[j]->name, sp->name) == 0) {
+                snprintf(why, len, "%s '%s': parameter '%s' is declared twice", kind, id, sp->name);
+                return 1;
+            }
+        if (sp->type != SPH2D_PARAM_DOUBLE && sp->type != SPH2D_PARAM_INT && sp->type != SPH2D_PARAM_STRING) {
+            snprintf(why, len, "%s '%s': parameter '%s' has unknown type %u", kind, id, sp->name, sp->type);
+            return 1;
+        }
+        if (sp->flags & SPH2D_PARAM_REQUIRED)
+            continue;
+        double d = sp->default_value;
+        const char *bad = NULL;
+        if (sp->type == SPH2D_PARAM_STRING && sp->default_string == NULL)
+            bad = "no default string (and not required)";
+        else if (sp->type != SPH2D_PARAM_STRING && !isfinite(d))
+            bad = "a default that is not finite";
+        else if (sp->type == SPH2D_PARAM_INT && d != floor(d))
+            bad = "a default that is not a whole number";
+        else if (sp->type != SPH2D_PARAM_STRING && (((sp->flags & SPH2D_PARAM_HAS_MIN) && d < sp->min) ||
+                                                     ((sp->flags & SPH2D_PARAM_HAS_MAX) && d > sp->max)))
+            bad = "a default outside its own bounds";
+        if (bad) {
+            snprintf(why, len, "%s '%s': parameter '%s' has %s (default %g, bounds [%g, %g])", kind,
+                     id, sp->name, bad, d, (sp->flags & SPH2D_PARAM_HAS_MIN) ? sp->min : -INFINITY,
+                     (sp->flags & SPH2D_PARAM_HAS_MAX) ? sp->max : INFINITY);
+            return 1;
+        }
+    }
+    return 0;
+}
+
 /* Checks one descriptor; on refusal fills `why` and returns non-zero. */
 static int check_descriptor(const sph2d_registry *r, const sph2d_plugin_info *p, char *why,
                             size_t len)
@@ -194,6 +256,14 @@ static int check_descriptor(const sph2d_registry *r, const sph2d_plugin_info *p,
                      : "");
         return 1;
     }
+    if (p->required & ~SPH2D_HOST_CAPABILITIES) {
+        snprintf(why, len, "%s '%s' requires host capabilities 0x%x that this host (ABI %u.%u) "
+                 "does not have: it needs a newer sph2d", sph2d_kind_name((int)p->kind), id,
+                 p->required & ~SPH2D_HOST_CAPABILITIES, SPH2D_ABI_MAJOR, SPH2D_ABI_MINOR);
+        return 1;
+    }
+    if (check_specs(sph2d_kind_name((int)p->kind), id, p->params, why, len))
+        return 1;
     const char *miss = missing_call(p);
     if (miss != NULL) {
         snprintf(why, len, "%s '%s': no %s() function", sph2d_kind_name((int)p->kind), id, miss);

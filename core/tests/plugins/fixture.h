@@ -18,6 +18,27 @@
 #ifndef FX_ENTRY
 #define FX_ENTRY sph2d_plugin_entry
 #endif
+#ifndef FX_REQUIRED /* host capabilities it requires */
+#define FX_REQUIRED 0u
+#endif
+#ifndef FX_ABI /* the descriptor's ABI version */
+#define FX_ABI SPH2D_ABI_VERSION
+#endif
+#ifndef FX_PAD /* bytes a later minor version appended to the descriptor */
+#define FX_PAD 0
+#endif
+#ifndef FX_SPEC_SIZE
+#define FX_SPEC_SIZE sizeof(sph2d_param_spec)
+#endif
+#ifndef FX_SPEC_NAME
+#define FX_SPEC_NAME "scale"
+#endif
+#ifndef FX_SPEC_MIN /* with SPH2D_PARAM_HAS_MIN; the spec's default is 1 */
+#define FX_SPEC_MIN 0.0
+#endif
+#ifndef FX_READ_DEFAULT /* the default create() passes when it reads "scale" */
+#define FX_READ_DEFAULT 1.0
+#endif
 
 static int fx_create(const sph2d_host *host, void **state)
 {
@@ -27,7 +48,7 @@ static int fx_create(const sph2d_host *host, void **state)
     return SPH2D_ERR_PARAM;
 #else
     double scale = 1.0;
-    int rc = host->param_double(host->ctx, "scale", 1.0, &scale);
+    int rc = host->param_double(host->ctx, "scale", FX_READ_DEFAULT, &scale);
     if (rc != SPH2D_OK)
         return rc;
     *state = calloc(1, sizeof(double));
@@ -57,16 +78,21 @@ static int fx_eval(void *state, size_t n, const double *q, double *w, double *dw
     return SPH2D_OK;
 }
 
-static const sph2d_param_spec fx_scale = {SPH2D_HEADER(sph2d_param_spec), "scale",
-                                          SPH2D_PARAM_DOUBLE, SPH2D_PARAM_HAS_MIN, 1.0, NULL, 0.0,
+static const sph2d_param_spec fx_scale = {(uint32_t)(FX_SPEC_SIZE), SPH2D_ABI_VERSION, FX_SPEC_NAME,
+                                          SPH2D_PARAM_DOUBLE, SPH2D_PARAM_HAS_MIN, 1.0, NULL, FX_SPEC_MIN,
                                           0.0, "1", "a test parameter"};
 static const sph2d_param_spec *const fx_params[] = {&fx_scale, NULL};
 
-static const sph2d_kernel_plugin fx_kernel = {
-    {(uint32_t)(FX_SIZE), SPH2D_ABI_VERSION, FX_KIND, 0, FX_ID, "0.0.1", "ABI test fixture", "",
-     fx_params, fx_create, fx_destroy},
-    fx_support,
-    fx_eval};
+/* the descriptor, and the bytes a later minor version would have appended to it */
+static const struct fx_descriptor {
+    sph2d_kernel_plugin kernel;
+    unsigned char appended[FX_PAD + 1];
+} fx_desc = {{{(uint32_t)(FX_SIZE), FX_ABI, FX_KIND, {FX_REQUIRED}, FX_ID, "0.0.1", "ABI test fixture", "",
+               fx_params, fx_create, fx_destroy},
+              fx_support,
+              fx_eval},
+             {0}};
+#define fx_kernel fx_desc.kernel
 
 #ifdef FX_SECOND_ID /* a second plugin in the same object */
 static const sph2d_kernel_plugin fx_kernel2 = {
