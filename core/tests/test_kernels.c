@@ -2,6 +2,7 @@
 #include <math.h>
 
 #include "testutil.h"
+#include "sim.h"
 
 #define PI 3.14159265358979323846
 
@@ -250,12 +251,76 @@ static void test_domain(void **state)
     }
 }
 
+/* The host's kernel tables (core/src/solver/kernel_table.c) against the plugin's own values
+ * over the whole support, and beyond it, for W and for the gradient F(r) r = dW/dr: the
+ * quadratic kernel's slope at q = 0 makes F grow as 1/r there, which the table must carry
+ * (its singular part is added analytically).  Tolerance 1e-6 of the largest value (linear
+ * interpolation over 4096 intervals errs by ~1e-7), plus, for the truncated Gaussian, its
+ * value at the truncation, which the host takes to 0 over the last interval. */
+static void test_host_table(void **state)
+{
+    kfix *f = *state;
+    sph2d_registry *r = sph2d_registry_create();
+    assert_non_null(r);
+    sph2d_registry_load_dir(r, tu_path("plugins"));
+    sph2d_plugin_choice c = {{0}, NULL, sph2d_paramset_create()};
+    snprintf(c.id, sizeof c.id, "%s", f->kc->id);
+    sph2d_instance *in = NULL;
+    sph2d_error e = {0};
+    assert_int_equal(sph2d_instance_create(r, SPH2D_KIND_KERNEL, &c, "test", &in, &e), SPH2D_OK);
+    const double h = 0.013, qmax = f->q_max;
+    sph2d_kernel_table t = {0};
+    assert_int_equal(sph2d_kernel_table_build(&t, in, h, &e), SPH2D_OK);
+    enum { NQ = 4000 };
+    double q[NQ + 8], w[NQ + 8], dw[NQ + 8];
+    const double dq = qmax / (double)t.n, close[8] = {1e-9, 1e-6 * dq, 1e-3 * dq, 0.1 * dq, dq / 3, dq / 2,
+                                                     0.9 * dq, 1.5 * dq};
+    for (int k = 0; k < 8; k++)
+        q[k] = close[k];
+    for (int k = 0; k < NQ; k++)
+        q[8 + k] = qmax * (k + 0.5) / NQ;
+    eval(f, NQ + 8, q, w, dw);
+    double wmax = 0, dmax = 0, edge[2];
+    for (int k = 0; k < NQ + 8; k++) {
+        wmax = fmax(wmax, fabs(w[k]));
+        dmax = fmax(dmax, fabs(dw[k]));
+    }
+    const double inside = qmax * (1.0 - 1e-12); /* the plugin's values at the truncation */
+    eval(f, 1, &inside, &edge[0], &edge[1]);
+    const double tol_w = 1e-6 + fabs(edge[0]) / wmax, tol_d = 1e-6 + fabs(edge[1]) / dmax;
+    double ew = 0, ed = 0, qw = 0, qd = 0;
+    for (int k = 0; k < NQ + 8; k++) {
+        double rr = q[k] * h;
+        double a = fabs(sph2d_kt_w(&t, rr) - w[k] / (h * h)) / (wmax / (h * h));
+        double b = fabs(sph2d_kt_f(&t, rr) * rr - dw[k] / (h * h * h)) / (dmax / (h * h * h));
+        if (a > ew)
+            ew = a, qw = q[k];
+        if (b > ed)
+            ed = b, qd = q[k];
+    }
+    print_message("%s: table against plugin, W %.2e (at q = %.3g), dW/dr %.2e (at q = %.3g) of the "
+                  "largest value\n", f->kc->id, ew, qw, ed, qd);
+    assert_true(ew <= tol_w);
+    assert_true(ed <= tol_d);
+    /* from the support on: nothing */
+    for (double qq = qmax * (1.0 + 1e-9); qq < qmax + 0.01; qq += 0.002) {
+        assert_true(sph2d_kt_w(&t, qq * h) == 0.0);
+        assert_true(fabs(sph2d_kt_f(&t, qq * h) * qq * h) <= 1e-12 * dmax / (h * h * h));
+    }
+    /* coincident particles: finite */
+    assert_true(isfinite(sph2d_kt_f(&t, 0.0)));
+    sph2d_kernel_table_free(&t);
+    sph2d_instance_free(in);
+    sph2d_paramset_free(c.params);
+    sph2d_registry_free(r);
+}
+
 /* The tests of kernel k, named "<id>/<test>". */
 #define KT(k, id, fn) {id "/" #fn, fn, kfix_setup, kfix_teardown, (void *)&kcases[k]}
 #define KERNEL_TESTS(k, id)                                                                  \
     KT(k, id, test_descriptor), KT(k, id, test_normalised), KT(k, id, test_lattice),         \
         KT(k, id, test_derivative), KT(k, id, test_support), KT(k, id, test_null_outputs),   \
-        KT(k, id, test_domain)
+        KT(k, id, test_domain), KT(k, id, test_host_table)
 
 int main(void)
 {

@@ -30,10 +30,22 @@ int sph2d_kernel_table_build(sph2d_kernel_table *t, const sph2d_instance *kernel
         return sph2d_error_set(err, SPH2D_ERR_NOMEM, "kernel table: out of memory");
     }
     double dq = qmax / (double)n;
+    /* the slope at q = 0: zero for a smooth kernel; the quadratic kernel's is not, and its
+     * F = w'(q) / (q h^4) then grows as 1/q, which no table interpolates: that part,
+     * d0 / (q h^4), is added by sph2d_kt_f and the pair loop, the table holds the rest */
+    double zero = 0.0, d0 = NAN;
+    rc = kd->evaluate(st, 1, &zero, NULL, &d0);
+    if (rc == SPH2D_OK && !isfinite(d0)) {
+        free(q), free(w), free(dw);
+        sph2d_kernel_table_free(t);
+        return sph2d_error_set(err, SPH2D_ERR_PLUGIN, "kernel '%s': non-finite slope at q = 0",
+                               kd->info.id);
+    }
     for (size_t i = 0; i < m; i++)
         q[i] = (double)i * dq;
-    q[0] = 1e-6 * dq; /* F = w'(q)/q has a finite limit at 0 for smooth kernels */
-    rc = kd->evaluate(st, m, q, w, dw);
+    q[0] = 1e-6 * dq; /* the rest, (w'(q) - d0)/q, has a finite limit at 0 */
+    if (rc == SPH2D_OK)
+        rc = kd->evaluate(st, m, q, w, dw);
     if (rc != SPH2D_OK) {
         free(q), free(w), free(dw);
         sph2d_kernel_table_free(t);
@@ -43,7 +55,8 @@ int sph2d_kernel_table_build(sph2d_kernel_table *t, const sph2d_instance *kernel
     for (size_t i = 0; i < m; i++) {
         int outside = i >= n; /* the last interval ends at the support: zero beyond */
         t->w[i] = outside ? 0.0 : w[i] / h2;
-        t->f[i] = outside ? 0.0 : dw[i] / (q[i] * h4);
+        /* F = 0 from the support on: the table then cancels the singular part */
+        t->f[i] = (outside ? 0.0 - d0 : dw[i] - d0) / (q[i] * h4);
         if (!isfinite(t->w[i]) || !isfinite(t->f[i])) {
             double qi = q[i];
             free(q), free(w), free(dw);
@@ -54,6 +67,8 @@ int sph2d_kernel_table_build(sph2d_kernel_table *t, const sph2d_instance *kernel
     }
     free(q), free(w), free(dw);
     t->h = h;
+    t->sing = d0 / (h2 * h);
+    t->rfloor = 1e-15 * h;
     t->qmax = qmax;
     t->support = qmax * h;
     t->support2 = t->support * t->support;

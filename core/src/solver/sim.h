@@ -18,7 +18,12 @@ typedef struct sph2d_kernel_table {
     double inv_hdq;  /* table points per metre: inv_dq / h [m^-1] */
     size_t n;        /* table intervals; arrays hold n + 2 values */
     double *w;       /* W(q) = w(q) / h^2 [m^-2] */
-    double *f;       /* F(q) = (dW/dr) / r = (dw/dq) / (q h^4) [m^-4] */
+    double *f;       /* F(q) = (dW/dr) / r = (dw/dq) / (q h^4) [m^-4], less its singular
+                        part: (dw/dq - d0) / (q h^4), with d0 = dw/dq at q = 0 */
+    double sing;     /* the singular part's d0 / h^3 [m^-3]: F = f + sing / r; 0 for a kernel
+                        flat at q = 0 (all but the quadratic one) */
+    double rfloor;   /* r below which sing / r is taken at rfloor (1e-15 h): coincident
+                        particles give a finite F, and F x_ab = 0 [m] */
 } sph2d_kernel_table;
 
 int sph2d_kernel_table_build(sph2d_kernel_table *t, const sph2d_instance *kernel, double h,
@@ -39,7 +44,12 @@ static inline double sph2d_kt_interp(const sph2d_kernel_table *t, const double *
 }
 /* W(r) [m^-2] and F(r) = (dW/dr)/r [m^-4]. */
 static inline double sph2d_kt_w(const sph2d_kernel_table *t, double r) { return sph2d_kt_interp(t, t->w, r); }
-static inline double sph2d_kt_f(const sph2d_kernel_table *t, double r) { return sph2d_kt_interp(t, t->f, r); }
+static inline double sph2d_kt_f(const sph2d_kernel_table *t, double r)
+{
+    if (!(r < t->support)) /* the table's last entry is the singular part's opposite */
+        return 0.0;
+    return sph2d_kt_interp(t, t->f, r) + t->sing / (r > t->rfloor ? r : t->rfloor);
+}
 
 /* Particles as a struct of arrays, all of length n, permuted together by reordering. */
 typedef struct sph2d_particles {
