@@ -108,7 +108,11 @@ TEST_PLUGIN_SO := $(TEST_PLUGIN_SRC:core/tests/plugins/%.c=$(BUILD)/tests/plugin
 TEST_PRELOAD_SO := $(patsubst core/tests/preload/%.c,$(BUILD)/tests/preload/%.so,$(wildcard core/tests/preload/*.c))
 HEADERS := $(wildcard core/include/sph2d/*.h) $(wildcard core/src/*.h core/src/*/*.h)
 
+# libsph2d.so.$(SOVERSION) carries that soname (binaries record it); libsph2d.so links to it.
+# SOVERSION changes when the library's API or the layout of a struct callers allocate does.
+SOVERSION := 0
 LIB := $(BUILD)/lib/libsph2d.so
+LIB_REAL := $(BUILD)/lib/libsph2d.so.$(SOVERSION)
 BIN := $(BUILD)/bin/sph2d
 BENCH_BIN := $(BUILD)/bin/sph2d-bench
 GITREV_H := $(BUILD)/gen/gitrev.h
@@ -143,10 +147,14 @@ $(BUILD)/obj/alloc_fault.o: core/tests/oom/alloc_fault.c core/tests/oom/alloc_fa
 	$(call say,CC,$<)
 	$(Q)$(CC) $(CFLAGS_ALL) -c $< -o $@
 
-$(LIB): $(CORE_OBJ)
+$(LIB_REAL): $(CORE_OBJ)
 	@mkdir -p $(dir $@)
 	$(call say,LD,$@)
-	$(Q)$(CC) -shared -o $@ $^ $(LDFLAGS_ALL) $(HDF5_LIBS) $(GSL_LIBS) -ldl -lm
+	$(Q)$(CC) -shared -Wl,-soname,libsph2d.so.$(SOVERSION) -o $@ $^ $(LDFLAGS_ALL) $(HDF5_LIBS) \
+	  $(GSL_LIBS) -ldl -lm
+
+$(LIB): $(LIB_REAL)
+	$(Q)ln -sf libsph2d.so.$(SOVERSION) $@
 
 $(BUILD)/obj/cli/%.o: core/cli/%.c $(HEADERS)
 	@mkdir -p $(dir $@)
@@ -286,7 +294,8 @@ install: all
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib/sph2d/plugins \
 	  $(DESTDIR)$(PREFIX)/include/sph2d $(DESTDIR)$(PREFIX)/lib/pkgconfig
 	install -m 755 $(BIN) $(DESTDIR)$(PREFIX)/bin/sph2d
-	install -m 755 $(LIB) $(DESTDIR)$(PREFIX)/lib/libsph2d.so
+	install -m 755 $(LIB_REAL) $(DESTDIR)$(PREFIX)/lib/libsph2d.so.$(SOVERSION)
+	ln -sf libsph2d.so.$(SOVERSION) $(DESTDIR)$(PREFIX)/lib/libsph2d.so
 	install -m 644 core/include/sph2d/plugin.h core/include/sph2d/sph2d.h $(DESTDIR)$(PREFIX)/include/sph2d/
 	install -m 755 $(PLUGIN_SO) $(DESTDIR)$(PREFIX)/lib/sph2d/plugins/
 	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@VERSION@|$(shell sed -n 's/^#define SPH2D_VERSION "\(.*\)"/\1/p' core/include/sph2d/sph2d.h)|g' \

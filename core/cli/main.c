@@ -386,8 +386,21 @@ static int cmd_convert(int argc, char **argv)
 
 static int dispatch(int argc, char **argv);
 
+/* The library's messages (the plugins' logs): warnings and errors on stderr, every level
+ * with SPH2D_VERBOSE set. */
+static void print_log(void *user, int level, const char *source, const char *message)
+{
+    (void)user;
+    if (level < SPH2D_LOG_WARN && getenv("SPH2D_VERBOSE") == NULL)
+        return;
+    static const char *const names[] = {"debug", "info", "warning", "error"};
+    fprintf(stderr, "sph2d: %s: %s: %s\n", source, (level >= 0 && level <= 3) ? names[level] : "log",
+            message);
+}
+
 int main(int argc, char **argv)
 {
+    sph2d_set_log_handler(print_log, NULL);
     int code = dispatch(argc, argv);
     if (code == 1 || code == 2) {
         /* After HDF5 refused a damaged file, or a write failed (a full disk), its library may

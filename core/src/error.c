@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "sph2d/sph2d.h"
+#include "log.h"
 
 int sph2d_error_set(sph2d_error *err, int code, const char *fmt, ...)
 {
@@ -56,4 +57,22 @@ const char *sph2d_status_name(int status)
     case SPH2D_ERR_PLUGIN: return "plugin error";
     default: return "unknown status";
     }
+}
+
+/* ------------------------------------------------------------------ log handler */
+
+static sph2d_log_fn g_log_fn = NULL;
+static void *g_log_user = NULL;
+
+void sph2d_set_log_handler(sph2d_log_fn fn, void *user)
+{
+    g_log_fn = fn;
+    g_log_user = user;
+}
+
+void sph2d_log_message(int level, const char *source, const char *message)
+{
+    sph2d_log_fn fn = g_log_fn;
+    if (fn != NULL)
+        fn(g_log_user, level, source ? source : "", message ? message : "");
 }

@@ -1,5 +1,6 @@
 /* Tests of the plugin loader: the stock plugins load, objects built wrong are refused. */
 #include <math.h>
+#include <unistd.h>
 
 #include "testutil.h"
 
@@ -223,6 +224,52 @@ static void test_cpp_plugin(void **st)
     sph2d_registry_free(r);
 }
 
+typedef struct captured {
+    int calls, level;
+    char source[96], message[256];
+} captured;
+
+static void capture_log(void *user, int level, const char *source, const char *message)
+{
+    captured *c = user;
+    c->calls++;
+    c->level = level;
+    snprintf(c->source, sizeof c->source, "%s", source);
+    snprintf(c->message, sizeof c->message, "%s", message);
+}
+
+/* A plugin's log goes to the handler the caller set, and the library itself prints nothing:
+ * without a handler the message is dropped, stderr untouched. */
+static void test_log_handler(void **st)
+{
+    (void)st;
+    captured c = {0};
+    for (int with = 1; with >= 0; with--) {
+        sph2d_set_log_handler(with ? capture_log : NULL, &c);
+        fflush(stderr);
+        int saved = dup(2);
+        char path[] = "/tmp/sph2d-stderr-XXXXXX";
+        int fd = mkstemp(path);
+        assert_true(saved >= 0 && fd >= 0);
+        dup2(fd, 2);
+        sph2d_registry *r = stock();
+        double w = kernel_at_half(r, "tests/plugins/logs.so", "logs");
+        sph2d_registry_free(r);
+        fflush(stderr);
+        dup2(saved, 2);
+        close(saved);
+        off_t written = lseek(fd, 0, SEEK_END);
+        close(fd);
+        unlink(path);
+        assert_true(w > 0.3);
+        assert_int_equal(written, 0);
+    }
+    assert_int_equal(c.calls, 1);
+    assert_int_equal(c.level, SPH2D_LOG_WARN);
+    assert_string_equal(c.source, "kernel logs");
+    assert_string_equal(c.message, "a warning from create()");
+}
+
 static void test_parameter_checks(void **st)
 {
     (void)st;
@@ -309,7 +356,7 @@ int main(void)
         cmocka_unit_test(test_search_path_env),
         cmocka_unit_test(test_required_capabilities), cmocka_unit_test(test_parameter_specs),
         cmocka_unit_test(test_spec_default_mismatch), cmocka_unit_test(test_newer_minor_version),
-        cmocka_unit_test(test_cpp_plugin),
+        cmocka_unit_test(test_cpp_plugin),           cmocka_unit_test(test_log_handler),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -82,7 +82,7 @@ static const sph2d_param_spec pn_mu = {
 static const sph2d_param_spec *const pn_params[] = {&pn_k, &pn_c, &pn_mu, NULL};
 
 static const sph2d_contact_plugin pn_plugin = {
-    .info = {SPH2D_HEADER(sph2d_contact_plugin), .kind = SPH2D_KIND_CONTACT, .reserved = 0,
+    .info = {SPH2D_HEADER(sph2d_contact_plugin), .kind = SPH2D_KIND_CONTACT, .required = 0,
              .id = "penalty", .version = "1.0.0",
              .description = "spring-dashpot normal force with Coulomb friction where the "
                             "surfaces overlap",

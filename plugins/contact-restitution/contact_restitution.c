@@ -125,7 +125,7 @@ static const sph2d_param_spec rs_rot = {
 static const sph2d_param_spec *const rs_params[] = {&rs_r, &rs_f, &rs_rot, NULL};
 
 static const sph2d_contact_plugin rs_plugin = {
-    .info = {SPH2D_HEADER(sph2d_contact_plugin), .kind = SPH2D_KIND_CONTACT, .reserved = 0,
+    .info = {SPH2D_HEADER(sph2d_contact_plugin), .kind = SPH2D_KIND_CONTACT, .required = 0,
              .id = "restitution", .version = "1.0.0",
              .description = "velocity projection v2.n = -r v1.n, v2.t = f v1.t, body moved out "
                             "of the contact zone",

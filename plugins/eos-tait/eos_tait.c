@@ -244,7 +244,7 @@ static const sph2d_param_spec *const tait_params[] = {&tait_rho0, &tait_c0, &tai
                                                       &tait_p0, NULL};
 
 static const sph2d_eos_plugin tait_plugin = {
-    .info = {SPH2D_HEADER(sph2d_eos_plugin), .kind = SPH2D_KIND_EOS, .reserved = 0,
+    .info = {SPH2D_HEADER(sph2d_eos_plugin), .kind = SPH2D_KIND_EOS, .required = 0,
              .id = "tait", .version = "1.1.0",
              .description = "Tait EOS p = B((rho/rho0)^gamma - 1) + p0, B = rho0 c0^2/gamma",
              .reference = "Cebron D., Sigrist J.-F., Toward a 2D SPH multiphysic code with "

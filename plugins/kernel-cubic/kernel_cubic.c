@@ -57,7 +57,7 @@ static int cubic_evaluate(void *state, size_t n, const double *q, double *w, dou
 }
 
 static const sph2d_kernel_plugin cubic_plugin = {
-    .info = {SPH2D_HEADER(sph2d_kernel_plugin), .kind = SPH2D_KIND_KERNEL, .reserved = 0,
+    .info = {SPH2D_HEADER(sph2d_kernel_plugin), .kind = SPH2D_KIND_KERNEL, .required = 0,
              .id = "cubic", .version = "1.0.0",
              .description = "cubic B-spline (M4), support 2h, C2",
              .reference = "Monaghan J.J., Lattanzio J.C. (1985), A refined particle method for "

@@ -51,7 +51,7 @@ static int gauss_evaluate(void *state, size_t n, const double *q, double *w, dou
 }
 
 static const sph2d_kernel_plugin gauss_plugin = {
-    .info = {SPH2D_HEADER(sph2d_kernel_plugin), .kind = SPH2D_KIND_KERNEL, .reserved = 0,
+    .info = {SPH2D_HEADER(sph2d_kernel_plugin), .kind = SPH2D_KIND_KERNEL, .required = 0,
              .id = "gaussian", .version = "1.0.0",
              .description = "Gaussian exp(-q^2) truncated at 3h, renormalised to unit mass",
              .reference = "Gingold R.A., Monaghan J.J. (1977), MNRAS 181:375; Monaghan J.J. (1992), "

@@ -53,7 +53,7 @@ static int quad_evaluate(void *state, size_t n, const double *q, double *w, doub
 }
 
 static const sph2d_kernel_plugin quad_plugin = {
-    .info = {SPH2D_HEADER(sph2d_kernel_plugin), .kind = SPH2D_KIND_KERNEL, .reserved = 0,
+    .info = {SPH2D_HEADER(sph2d_kernel_plugin), .kind = SPH2D_KIND_KERNEL, .required = 0,
              .id = "quadratic", .version = "1.0.0",
              .description = "quadratic kernel 3/(8 pi) (2 - q)^2, support 2h",
              .reference = "Johnson G.R., Stryk R.A., Beissel S.R. (1996), SPH for high velocity "

@@ -50,7 +50,7 @@ static int wendland_evaluate(void *state, size_t n, const double *q, double *w, 
 }
 
 static const sph2d_kernel_plugin wendland_plugin = {
-    .info = {SPH2D_HEADER(sph2d_kernel_plugin), .kind = SPH2D_KIND_KERNEL, .reserved = 0,
+    .info = {SPH2D_HEADER(sph2d_kernel_plugin), .kind = SPH2D_KIND_KERNEL, .required = 0,
              .id = "wendland", .version = "1.0.0",
              .description = "Wendland C2 kernel (quintic), support 2h",
              .reference = "Wendland H. (1995), Piecewise polynomial, positive definite and "

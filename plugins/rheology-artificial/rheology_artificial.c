@@ -123,7 +123,7 @@ static const sph2d_param_spec av_eta2 = {
 static const sph2d_param_spec *const av_params[] = {&av_alpha, &av_beta, &av_eta2, NULL};
 
 static const sph2d_rheology_plugin av_plugin = {
-    .info = {SPH2D_HEADER(sph2d_rheology_plugin), .kind = SPH2D_KIND_RHEOLOGY, .reserved = 0,
+    .info = {SPH2D_HEADER(sph2d_rheology_plugin), .kind = SPH2D_KIND_RHEOLOGY, .required = 0,
              .id = "artificial", .version = "1.0.0",
              .description = "Monaghan artificial viscosity Pi_ab (alpha, beta), inviscid stress",
              .reference = "Monaghan J.J. (1992), Smoothed particle hydrodynamics, ARA&A "

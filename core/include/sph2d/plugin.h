@@ -186,10 +186,10 @@ typedef struct sph2d_plugin_info {
     uint32_t struct_size;   /* sizeof the whole kind-specific descriptor */
     uint32_t abi_version;   /* SPH2D_ABI_VERSION the plugin was built with */
     uint32_t kind;          /* sph2d_kind */
-    union {                 /* host capabilities it needs (SPH2D_HOST_CAPABILITIES), 0 for */
-        uint32_t required;  /* none; the field was "reserved, 0" before ABI 1.2, so earlier */
-        uint32_t reserved;  /* plugins have 0, and their source (.reserved = 0) still builds */
-    };
+    uint32_t required;      /* host capabilities it needs (SPH2D_HOST_CAPABILITIES), 0 for
+                               none.  Before ABI 1.2 this was `reserved`, always 0: objects
+                               built then load unchanged, and a source that set
+                               `.reserved = 0` drops that line (0 is what it gets) */
     const char *id;         /* [a-z0-9_-]+, unique per kind among loaded plugins */
     const char *version;    /* the plugin's own version, e.g. "1.2.0" */
     const char *description; /* one line */

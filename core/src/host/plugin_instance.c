@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "sph2d/sph2d.h"
+#include "log.h"
 
 struct sph2d_instance {
     const sph2d_plugin_info *info;
@@ -116,17 +117,13 @@ static int host_param_string(void *ctx, const char *name, const char *def, const
     return SPH2D_OK;
 }
 
+/* Through the library's log handler (sph2d_set_log_handler): the library never prints. */
 static void host_log(void *ctx, int level, const char *message)
 {
     sph2d_instance *in = ctx;
-    if (level < SPH2D_LOG_WARN && getenv("SPH2D_VERBOSE") == NULL)
-        return;
-    static const char *names[] = {"debug", "info", "warning", "error"};
-    const char *lv = (level >= 0 && level <= 3) ? names[level] : "log";
-    pthread_mutex_lock(&in->lock);
-    fprintf(stderr, "sph2d: %s %s: %s: %s\n", sph2d_kind_name((int)in->info->kind), in->info->id,
-            lv, message);
-    pthread_mutex_unlock(&in->lock);
+    char source[96];
+    snprintf(source, sizeof source, "%s %s", sph2d_kind_name((int)in->info->kind), in->info->id);
+    sph2d_log_message(level, source, message);
 }
 
 static void host_error(void *ctx, int status, const char *message)

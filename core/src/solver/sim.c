@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <gsl/gsl_errno.h>
 #include <gsl/gsl_integration.h>
 
 #include "bodies.h"
@@ -294,7 +295,9 @@ void sph2d_sim_get_state(const sph2d_sim *s, double *x, double *y, double *vx, d
 static int internal_energy_numeric(sph2d_sim *s, double *e)
 {
     const size_t n = s->pa.n, order = 8;
+    gsl_error_handler_t *old = gsl_set_error_handler_off(); /* never abort inside GSL */
     gsl_integration_glfixed_table *tab = gsl_integration_glfixed_table_alloc(order);
+    gsl_set_error_handler(old);
     double *r = malloc(n * order * sizeof *r), *p = malloc(n * order * sizeof *p);
     double *wt = malloc(n * order * sizeof *wt);
     int rc = SPH2D_ERR_NOMEM;

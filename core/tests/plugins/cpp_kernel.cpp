@@ -45,7 +45,7 @@ int evaluate(void *, size_t n, const double *q, double *w, double *dwdq)
 }
 
 const sph2d_kernel_plugin kernel = {
-    {sizeof(sph2d_kernel_plugin), SPH2D_ABI_VERSION, SPH2D_KIND_KERNEL, {0}, "cpp_wendland", "1.0.0",
+    {sizeof(sph2d_kernel_plugin), SPH2D_ABI_VERSION, SPH2D_KIND_KERNEL, 0, "cpp_wendland", "1.0.0",
      "Wendland C2, written in C++", "Wendland (1995)", nullptr, create, destroy},
     support,
     evaluate};

@@ -47,6 +47,9 @@ static int fx_create(const sph2d_host *host, void **state)
     (void)state;
     return SPH2D_ERR_PARAM;
 #else
+#ifdef FX_LOG
+    host->log(host->ctx, SPH2D_LOG_WARN, "a warning from create()");
+#endif
     double scale = 1.0;
     int rc = host->param_double(host->ctx, "scale", FX_READ_DEFAULT, &scale);
     if (rc != SPH2D_OK)
@@ -87,7 +90,7 @@ static const sph2d_param_spec *const fx_params[] = {&fx_scale, NULL};
 static const struct fx_descriptor {
     sph2d_kernel_plugin kernel;
     unsigned char appended[FX_PAD + 1];
-} fx_desc = {{{(uint32_t)(FX_SIZE), FX_ABI, FX_KIND, {FX_REQUIRED}, FX_ID, "0.0.1", "ABI test fixture", "",
+} fx_desc = {{{(uint32_t)(FX_SIZE), FX_ABI, FX_KIND, FX_REQUIRED, FX_ID, "0.0.1", "ABI test fixture", "",
                fx_params, fx_create, fx_destroy},
               fx_support,
               fx_eval},
