@@ -95,8 +95,7 @@ INLINE void fill_block(size_t m, const int32_t *restrict bj, const int32_t *rest
                        const double *restrict c, const double *restrict mass,
                        const double *restrict pr, const double *restrict vol, double xa,
                        double ya, double vxa, double vya, const double *restrict ftab,
-                       double inv_hdq, double tab_n, int with_sing, double sing, double rfloor,
-                       double *restrict bdx,
+                       double inv_hdq, double tab_n, double *restrict bdx,
                        double *restrict bdy, double *restrict br2, double *restrict bdvx,
                        double *restrict bdvy, double *restrict brho, double *restrict bp,
                        double *restrict bc, double *restrict bm, double *restrict bpr,
@@ -117,18 +116,26 @@ INLINE void fill_block(size_t m, const int32_t *restrict bj, const int32_t *rest
         bm[q] = mass[b];
         bpr[q] = pr[b];
         bvol[q] = vol[b];
-        /* F(r): sph2d_kt_f written out, as GCC 12 vectorises this loop only so; the
-         * singular part only for a kernel with a slope at q = 0 (with_sing is a constant
-         * at each call, so the loop of the smooth kernels has no division) */
-        double rr = sqrt(r2), u = rr * inv_hdq;
+        /* F(r): sph2d_kt_interp written out, as GCC 12 vectorises this loop only so (a
+         * kernel with a slope at q = 0 adds its singular part after: add_singular) */
+        double u = sqrt(r2) * inv_hdq;
         u = u < tab_n ? u : tab_n;
         int t = (int)u;
         double w = u - (double)t;
         bf[q] = ftab[t] + w * (ftab[t + 1] - ftab[t]);
-        if (with_sing)
-            bf[q] += sing / (rr > rfloor ? rr : rfloor);
         bpi[q] = 0.0;
         bvisc[q] = 0.0;
+    }
+}
+
+/* The singular part of F, sing / r (sim.h, sph2d_kernel_table), for a kernel with a slope
+ * at q = 0: a pass of its own, so that the smooth kernels' loop above stays as it was. */
+INLINE void add_singular(size_t m, const double *restrict br2, double *restrict bf, double sing,
+                         double rfloor)
+{
+    for (size_t q = 0; q < m; q++) {
+        double r = sqrt(br2[q]);
+        bf[q] += sing / (r > rfloor ? r : rfloor);
     }
 }
 
@@ -157,18 +164,13 @@ INLINE long gather(const sph2d_sim *s, size_t a, int32_t i, sph2d_block_buf *buf
         m = scan_row(lo[r], hi[r], g->xs, g->ys, s->ks, xa, ya, sup2, skip, !fluid_a, buf->j, m);
     fill_kinds(m, buf->j, s->ks, fluid_a, buf->kind_b, buf->dmask);
     const sph2d_kernel_table *kt = &s->kt;
-    if (kt->sing == 0.0)
-        fill_block(m, buf->j, g->order, g->xs, g->ys, pa->vx, pa->vy, pa->rho, pa->p, pa->c,
-                   pa->mass, s->pr, s->vol, xa, ya, pa->vx[a], pa->vy[a], kt->f, kt->inv_hdq,
-                   (double)kt->n, 0, 0.0, 1.0, buf->dx, buf->dy, buf->r2, buf->dvx, buf->dvy,
-                   buf->rho_b, buf->p_b, buf->c_b, buf->mass_b, buf->pr_b, buf->vol_b, buf->f,
-                   buf->pi, buf->visc);
-    else
-        fill_block(m, buf->j, g->order, g->xs, g->ys, pa->vx, pa->vy, pa->rho, pa->p, pa->c,
-                   pa->mass, s->pr, s->vol, xa, ya, pa->vx[a], pa->vy[a], kt->f, kt->inv_hdq,
-                   (double)kt->n, 1, kt->sing, kt->rfloor, buf->dx, buf->dy, buf->r2, buf->dvx,
-                   buf->dvy, buf->rho_b, buf->p_b, buf->c_b, buf->mass_b, buf->pr_b, buf->vol_b,
-                   buf->f, buf->pi, buf->visc);
+    fill_block(m, buf->j, g->order, g->xs, g->ys, pa->vx, pa->vy, pa->rho, pa->p, pa->c,
+               pa->mass, s->pr, s->vol, xa, ya, pa->vx[a], pa->vy[a], kt->f, kt->inv_hdq,
+               (double)kt->n, buf->dx, buf->dy, buf->r2, buf->dvx, buf->dvy, buf->rho_b,
+               buf->p_b, buf->c_b, buf->mass_b, buf->pr_b, buf->vol_b, buf->f, buf->pi,
+               buf->visc);
+    if (kt->sing != 0.0)
+        add_singular(m, buf->r2, buf->f, kt->sing, kt->rfloor);
     return (long)m;
 }
 
