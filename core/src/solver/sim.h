@@ -46,9 +46,12 @@ static inline double sph2d_kt_interp(const sph2d_kernel_table *t, const double *
 static inline double sph2d_kt_w(const sph2d_kernel_table *t, double r) { return sph2d_kt_interp(t, t->w, r); }
 static inline double sph2d_kt_f(const sph2d_kernel_table *t, double r)
 {
+    double f = sph2d_kt_interp(t, t->f, r);
+    if (t->sing == 0.0) /* a smooth kernel: the table alone */
+        return f;
     if (!(r < t->support)) /* the table's last entry is the singular part's opposite */
         return 0.0;
-    return sph2d_kt_interp(t, t->f, r) + t->sing / (r > t->rfloor ? r : t->rfloor);
+    return f + t->sing / (r > t->rfloor ? r : t->rfloor);
 }
 
 /* Particles as a struct of arrays, all of length n, permuted together by reordering. */
