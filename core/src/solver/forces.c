@@ -16,12 +16,17 @@ int sph2d_block_buf_reserve(sph2d_block_buf *b, size_t cap)
     while (c < cap)
         c *= 2;
     int bad = 0;
+    /* Each thread's arrays start on a cache line of their own and end on one (the block is
+     * filled anew for every particle, so nothing is copied): two threads never write the
+     * same line, whatever the heap's layout. */
 #define GROW(f)                                                                                 \
     {                                                                                           \
-        void *p = realloc(b->f, c * sizeof *b->f);                                              \
-        if (p)                                                                                  \
+        size_t bytes = (c * sizeof *b->f + 63) & ~(size_t)63;                                   \
+        void *p = NULL;                                                                         \
+        if (posix_memalign(&p, 64, bytes) == 0) {                                               \
+            free(b->f);                                                                         \
             b->f = p;                                                                           \
-        else                                                                                    \
+        } else                                                                                  \
             bad = 1;                                                                            \
     }
     GROW(j) GROW(dx) GROW(dy) GROW(r2) GROW(dvx) GROW(dvy) GROW(rho_b) GROW(p_b) GROW(c_b)

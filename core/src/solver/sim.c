@@ -84,10 +84,15 @@ static int ensure_buffers(sph2d_sim *s)
     int want = omp_get_max_threads();
     if (want <= s->nthreads)
         return SPH2D_OK;
-    sph2d_block_buf *b = realloc(s->bufs, (size_t)want * sizeof *b);
-    if (b == NULL)
+    /* on cache lines of their own (sph2d_block_buf is 64-byte aligned) */
+    void *mem = NULL;
+    if (posix_memalign(&mem, 64, (size_t)want * sizeof(sph2d_block_buf)) != 0)
         return SPH2D_ERR_NOMEM;
-    memset(b + s->nthreads, 0, (size_t)(want - s->nthreads) * sizeof *b);
+    sph2d_block_buf *b = mem;
+    memset(b, 0, (size_t)want * sizeof *b);
+    if (s->nthreads > 0)
+        memcpy(b, s->bufs, (size_t)s->nthreads * sizeof *b);
+    free(s->bufs);
     s->bufs = b;
     for (int t = s->nthreads; t < want; t++)
         if (sph2d_block_buf_reserve(&b[t], 128) != SPH2D_OK) {

@@ -159,8 +159,9 @@ static inline int sph2d_grid_near(const sph2d_grid *g, double x, double y,
     return sph2d_grid_near_reach(g, x, y, SPH2D_GRID_REACH, lo, hi);
 }
 
-/* Per-thread scratch for one particle's neighbour block. */
-typedef struct sph2d_block_buf {
+/* Per-thread scratch for one particle's neighbour block; each on cache lines of its own
+ * (the threads' structs sit side by side in one array). */
+typedef struct __attribute__((aligned(64))) sph2d_block_buf {
     size_t cap;
     int32_t *j;   /* the neighbours' positions in the grid's sorted order */
     double *dx, *dy, *r2, *dvx, *dvy, *rho_b, *p_b, *c_b, *mass_b, *f, *pi, *visc;

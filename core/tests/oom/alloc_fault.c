@@ -6,7 +6,9 @@
 #undef realloc
 #undef strdup
 #undef strndup
+#undef posix_memalign
 
+#include <errno.h>
 #include <execinfo.h>
 #include <stdatomic.h>
 #include <stdio.h>
@@ -51,9 +53,14 @@ void *sph2d_fault_calloc(size_t n, size_t size);
 void *sph2d_fault_realloc(void *p, size_t n);
 char *sph2d_fault_strdup(const char *s);
 char *sph2d_fault_strndup(const char *s, size_t n);
+int sph2d_fault_posix_memalign(void **p, size_t align, size_t n);
 
 void *sph2d_fault_malloc(size_t n) { return fail_now() ? NULL : malloc(n); }
 void *sph2d_fault_calloc(size_t n, size_t size) { return fail_now() ? NULL : calloc(n, size); }
 void *sph2d_fault_realloc(void *p, size_t n) { return fail_now() ? NULL : realloc(p, n); }
 char *sph2d_fault_strdup(const char *s) { return fail_now() ? NULL : strdup(s); }
 char *sph2d_fault_strndup(const char *s, size_t n) { return fail_now() ? NULL : strndup(s, n); }
+int sph2d_fault_posix_memalign(void **p, size_t align, size_t n)
+{
+    return fail_now() ? ENOMEM : posix_memalign(p, align, n);
+}
