@@ -1,4 +1,4 @@
-/* sph2d plugin ABI, version 1.1: the one header a kernel, EOS, rheology or contact plugin needs. */
+/* sph2d plugin ABI, version 1.2: the one header a kernel, EOS, rheology or contact plugin needs. */
 #ifndef SPH2D_PLUGIN_H
 #define SPH2D_PLUGIN_H
 
@@ -18,6 +18,10 @@
  * reader MUST NOT read a field that lies beyond the struct_size it was given.  A host
  * refuses an object whose major version differs from its own, and a struct smaller than
  * the size it had in version 1.0 (SPH2D_*_SIZE_V1_0).  Minor versions add fields only.
+ * 1.1 added the contact descriptor's mode, flags and respond().  1.2 gave the former
+ * info.reserved a meaning (info.required: host capabilities a plugin needs), checks every
+ * parameter spec at load and the defaults a plugin reads against them at create(), and
+ * makes this header compile as C++ too.
  *
  * Errors.  Every function that can fail returns an int status (SPH2D_OK or one of the
  * sph2d_status codes), and SHOULD explain a failure with host->error() before returning.
