@@ -692,9 +692,7 @@ static int read_case(const char *path, sph2d_case *c, int legacy, sph2d_error *e
         rc = rd_nomem(&r, "the case");
     else if (path == NULL)
         rc = sph2d_error_set(err, SPH2D_ERR_IO, "no case file given");
-    else if (!legacy && (rc = check_superblock(&r)) == SPH2D_OK)
-        rc = sph2d_h5_open_read(path, 0, &file, err);
-    else if (legacy)
+    else if ((rc = legacy ? SPH2D_OK : check_superblock(&r)) == SPH2D_OK)
         rc = sph2d_h5_open_read(path, 0, &file, err);
     if (rc == SPH2D_OK) {
         /* the checksums first, then the version: a file of another version may differ in

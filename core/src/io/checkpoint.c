@@ -30,15 +30,7 @@ enum { N_BODY_DOUBLES = 0 BODY_DOUBLES(COUNT), N_BODY_COLS = N_BODY_DOUBLES + 1 
 
 char *sph2d_restart_path(const char *out_path)
 {
-    size_t len = strlen(out_path);
-    char *p = malloc(len + 16);
-    if (p == NULL)
-        return NULL;
-    if (len > 3 && strcmp(out_path + len - 3, ".h5") == 0)
-        snprintf(p, len + 16, "%.*s.restart.h5", (int)(len - 3), out_path);
-    else
-        snprintf(p, len + 16, "%s.restart", out_path);
-    return p;
+    return sph2d_sidecar_path(out_path, ".restart.h5", ".restart");
 }
 
 /* FNV-1a, 64 bits, of a file's bytes: enough to tell that a case file changed. */

@@ -29,6 +29,19 @@ hid_t sph2d_h5_create(const char *path, unsigned flags, int layout)
     return f;
 }
 
+char *sph2d_sidecar_path(const char *path, const char *h5_ext, const char *other_ext)
+{
+    size_t len = strlen(path), extra = strlen(h5_ext) > strlen(other_ext) ? strlen(h5_ext) : strlen(other_ext);
+    char *p = malloc(len + extra + 1);
+    if (p == NULL)
+        return NULL;
+    if (len > 3 && strcmp(path + len - 3, ".h5") == 0)
+        snprintf(p, len + extra + 1, "%.*s%s", (int)(len - 3), path, h5_ext);
+    else
+        snprintf(p, len + extra + 1, "%s%s", path, other_ext);
+    return p;
+}
+
 hid_t sph2d_h5_new_group(hid_t loc, const char *name)
 {
     hid_t pl = H5Pcreate(H5P_GROUP_CREATE);

@@ -102,6 +102,9 @@ int sph2d_h5_check_stored(hid_t file, char *what, size_t size);
 enum { SPH2D_H5_LAYOUT_CASE = 0, SPH2D_H5_LAYOUT_OUTPUT = 1 };
 /* H5Fcreate (flags H5F_ACC_TRUNC or _EXCL) in the checksummed format of `layout`. */
 hid_t sph2d_h5_create(const char *path, unsigned flags, int layout);
+/* A file beside output `path`: its name with ".h5" replaced by h5_ext, or other_ext appended
+ * to a name not ending in ".h5" (OUT.xdmf, OUT.restart.h5); malloc'ed, NULL: no memory. */
+char *sph2d_sidecar_path(const char *path, const char *h5_ext, const char *other_ext);
 /* A group, without the creation time a 1.8 or 1.10 object header would record. */
 hid_t sph2d_h5_new_group(hid_t loc, const char *name);
 /* A dataset creation list: chunks of `chunk` with the Fletcher-32 filter, no times. */

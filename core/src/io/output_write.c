@@ -416,6 +416,34 @@ static int write_series(sph2d_output *o, const sph2d_case *c, sph2d_error *err)
     return rc;
 }
 
+/* A new output for the case's counts, every handle invalid, its names made (path, XDMF
+ * sidecar, the base name XDMF refers to); NULL when out of memory. */
+static sph2d_output *output_new(const char *path, const sph2d_case *c)
+{
+    sph2d_output *o = calloc(1, sizeof *o);
+    if (o == NULL)
+        return NULL;
+    o->file = o->frames = o->ptime = o->ppressure = o->pheight = H5I_INVALID_HID;
+    for (int k = 0; k < N_DIAG; k++)
+        o->diag[k] = H5I_INVALID_HID;
+    for (int k = 0; k < N_BODY; k++)
+        o->body[k] = H5I_INVALID_HID;
+    o->n_bodies = c->n_bodies;
+    o->n = c->n;
+    o->n_pressure = c->probes.n_pressure;
+    o->n_height = c->probes.n_height;
+    const char *base = strrchr(path, '/');
+    o->path = strdup(path);
+    o->xdmf = sph2d_sidecar_path(path, ".xdmf", ".xdmf");
+    o->h5ref = xml_escape(base ? base + 1 : path);
+    o->body_row = malloc((c->n_bodies ? c->n_bodies : 1) * sizeof *o->body_row);
+    if (o->path == NULL || o->xdmf == NULL || o->h5ref == NULL || o->body_row == NULL) {
+        release(o);
+        return NULL;
+    }
+    return o;
+}
+
 /* Creates path (refused when it exists unless overwrite, so that a finished run is never
  * lost by a repeated command) with status "running".  On failure nothing is left behind. */
 int sph2d_output_open(const char *path, int overwrite, const sph2d_case *c,
@@ -429,33 +457,9 @@ int sph2d_output_open(const char *path, int overwrite, const sph2d_case *c,
                                path == NULL ? "path" : c == NULL ? "case" : "output pointer");
     if (!overwrite && access(path, F_OK) == 0)
         return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s exists (use --overwrite)", path);
-    sph2d_output *o = calloc(1, sizeof *o);
+    sph2d_output *o = output_new(path, c);
     if (o == NULL)
         return sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory", path);
-    o->file = o->frames = o->ptime = o->ppressure = o->pheight = H5I_INVALID_HID;
-    for (int k = 0; k < N_DIAG; k++)
-        o->diag[k] = H5I_INVALID_HID;
-    for (int k = 0; k < N_BODY; k++)
-        o->body[k] = H5I_INVALID_HID;
-    o->n_bodies = c->n_bodies;
-    o->n = c->n;
-    o->n_pressure = c->probes.n_pressure;
-    o->n_height = c->probes.n_height;
-    size_t len = strlen(path);
-    const char *base = strrchr(path, '/');
-    base = base ? base + 1 : path;
-    o->path = strdup(path);
-    o->xdmf = malloc(len + 6);
-    o->h5ref = xml_escape(base);
-    o->body_row = malloc((c->n_bodies ? c->n_bodies : 1) * sizeof *o->body_row);
-    if (o->path == NULL || o->xdmf == NULL || o->h5ref == NULL || o->body_row == NULL) {
-        release(o);
-        return sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory", path);
-    }
-    if (len > 3 && strcmp(path + len - 3, ".h5") == 0)
-        snprintf(o->xdmf, len + 6, "%.*s.xdmf", (int)(len - 3), path);
-    else
-        snprintf(o->xdmf, len + 6, "%s.xdmf", path);
 
     sph2d_h5_quiet q;
     sph2d_h5_quiet_begin(&q);
@@ -528,35 +532,17 @@ int sph2d_output_resume(const char *path, const sph2d_case *c, size_t frames, ui
     if (sph2d_h5_superblock_version(path) < 2)
         return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: not an output file of format %d", path,
                                SPH2D_OUTPUT_FORMAT_VERSION);
-    sph2d_output *o = calloc(1, sizeof *o);
+    sph2d_output *o = output_new(path, c);
+    if (o != NULL) {
+        o->rows = rows;
+        o->cap_frames = frames + 64;
+        if ((o->frame_time = malloc(o->cap_frames * sizeof *o->frame_time)) == NULL) {
+            release(o);
+            o = NULL;
+        }
+    }
     if (o == NULL)
         return sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory", path);
-    o->file = o->frames = o->ptime = o->ppressure = o->pheight = H5I_INVALID_HID;
-    for (int k = 0; k < N_DIAG; k++)
-        o->diag[k] = H5I_INVALID_HID;
-    for (int k = 0; k < N_BODY; k++)
-        o->body[k] = H5I_INVALID_HID;
-    o->n_bodies = c->n_bodies;
-    o->n = c->n;
-    o->n_pressure = c->probes.n_pressure;
-    o->n_height = c->probes.n_height;
-    o->rows = rows;
-    size_t len = strlen(path);
-    const char *base = strrchr(path, '/');
-    o->path = strdup(path);
-    o->xdmf = malloc(len + 6);
-    o->h5ref = xml_escape(base ? base + 1 : path);
-    o->body_row = malloc((c->n_bodies ? c->n_bodies : 1) * sizeof *o->body_row);
-    o->cap_frames = frames + 64;
-    o->frame_time = malloc(o->cap_frames * sizeof *o->frame_time);
-    if (!o->path || !o->xdmf || !o->h5ref || !o->body_row || !o->frame_time) {
-        release(o);
-        return sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory", path);
-    }
-    if (len > 3 && strcmp(path + len - 3, ".h5") == 0)
-        snprintf(o->xdmf, len + 6, "%.*s.xdmf", (int)(len - 3), path);
-    else
-        snprintf(o->xdmf, len + 6, "%s.xdmf", path);
     sph2d_h5_quiet q;
     sph2d_h5_quiet_begin(&q);
     int rc = SPH2D_OK;

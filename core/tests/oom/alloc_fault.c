@@ -15,6 +15,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "alloc_fault.h" /* the wrappers' declarations; included first by -include, so its
+                            macros, undefined above, stay undefined */
+
 static atomic_long g_calls;
 static long g_fail_at = -1; /* the call that fails, counting from 1; -1: none */
 
@@ -47,13 +50,6 @@ static int fail_now(void)
     }
     return 1;
 }
-
-void *sph2d_fault_malloc(size_t n);
-void *sph2d_fault_calloc(size_t n, size_t size);
-void *sph2d_fault_realloc(void *p, size_t n);
-char *sph2d_fault_strdup(const char *s);
-char *sph2d_fault_strndup(const char *s, size_t n);
-int sph2d_fault_posix_memalign(void **p, size_t align, size_t n);
 
 void *sph2d_fault_malloc(size_t n) { return fail_now() ? NULL : malloc(n); }
 void *sph2d_fault_calloc(size_t n, size_t size) { return fail_now() ? NULL : calloc(n, size); }

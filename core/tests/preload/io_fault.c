@@ -3,8 +3,8 @@
  *   SPH2D_FAULT_WRITE_BUDGET=N   writes to regular files fail with ENOSPC ("No space left on
  *                                device") once N bytes went to them in all: a disk that fills
  *                                up mid-run (HDF5 writes through write/pwrite);
- *   SPH2D_FAULT_READONLY=DIR     opening a file under DIR for writing, creating, renaming or
- *                                removing there fails with EROFS: a read-only folder, also
+ *   SPH2D_FAULT_READONLY=DIR     opening a file under DIR for writing or creating one, or renaming
+ *                                there, fails with EROFS: a read-only folder, also
  *                                for root, whom permissions do not stop. */
 #define _GNU_SOURCE
 #include <dlfcn.h>
@@ -91,7 +91,17 @@ ssize_t pwrite64(int fd, const void *buf, size_t n, off_t off)
     return no_space(fd, n) ? -1 : real_pwrite64(fd, buf, n, off);
 }
 
-static int wants_write(int flags) { return (flags & (O_WRONLY | O_RDWR | O_CREAT | O_TRUNC)) != 0; }
+/* 1, with errno EROFS, when a call that writes (`writes`) reaches into the read-only folder. */
+static int refused(int writes, const char *path)
+{
+    if (!writes || !read_only(path))
+        return 0;
+    errno = EROFS;
+    return 1;
+}
+
+static int open_writes(int flags) { return (flags & (O_WRONLY | O_RDWR | O_CREAT | O_TRUNC)) != 0; }
+static int fopen_writes(const char *mode) { return strpbrk(mode, "wa+") != NULL; }
 
 int open(const char *path, int flags, ...)
 {
@@ -100,11 +110,7 @@ int open(const char *path, int flags, ...)
     va_start(ap, flags);
     mode_t mode = (flags & O_CREAT) ? va_arg(ap, mode_t) : 0;
     va_end(ap);
-    if (wants_write(flags) && read_only(path)) {
-        errno = EROFS;
-        return -1;
-    }
-    return real_open(path, flags, mode);
+    return refused(open_writes(flags), path) ? -1 : real_open(path, flags, mode);
 }
 
 int open64(const char *path, int flags, ...)
@@ -114,39 +120,23 @@ int open64(const char *path, int flags, ...)
     va_start(ap, flags);
     mode_t mode = (flags & O_CREAT) ? va_arg(ap, mode_t) : 0;
     va_end(ap);
-    if (wants_write(flags) && read_only(path)) {
-        errno = EROFS;
-        return -1;
-    }
-    return real_open64(path, flags, mode);
+    return refused(open_writes(flags), path) ? -1 : real_open64(path, flags, mode);
 }
 
 FILE *fopen(const char *path, const char *mode)
 {
     REAL(FILE *, fopen, const char *, const char *)
-    if (strpbrk(mode, "wa+") && read_only(path)) {
-        errno = EROFS;
-        return NULL;
-    }
-    return real_fopen(path, mode);
+    return refused(fopen_writes(mode), path) ? NULL : real_fopen(path, mode);
 }
 
 FILE *fopen64(const char *path, const char *mode)
 {
     REAL(FILE *, fopen64, const char *, const char *)
-    if (strpbrk(mode, "wa+") && read_only(path)) {
-        errno = EROFS;
-        return NULL;
-    }
-    return real_fopen64(path, mode);
+    return refused(fopen_writes(mode), path) ? NULL : real_fopen64(path, mode);
 }
 
 int rename(const char *from, const char *to)
 {
     REAL(int, rename, const char *, const char *)
-    if (read_only(from) || read_only(to)) {
-        errno = EROFS;
-        return -1;
-    }
-    return real_rename(from, to);
+    return refused(1, from) || refused(1, to) ? -1 : real_rename(from, to);
 }
