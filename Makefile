@@ -156,7 +156,7 @@ $(LIB_REAL): $(CORE_OBJ)
 $(LIB): $(LIB_REAL)
 	$(Q)ln -sf libsph2d.so.$(SOVERSION) $@
 
-$(BUILD)/obj/cli/%.o: core/cli/%.c $(HEADERS)
+$(BUILD)/obj/cli/%.o: core/cli/%.c $(HEADERS) $(wildcard core/cli/*.h)
 	@mkdir -p $(dir $@)
 	$(call say,CC,$<)
 	$(Q)$(CC) $(CFLAGS_ALL) -Icore/include -c $< -o $@

@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "conform.h"
 #include "sph2d/sph2d.h"
 
 static volatile sig_atomic_t g_signal = 0;
@@ -28,8 +29,12 @@ static const char *const USAGE_MAIN =
     "  plugins                 list the plugins found and the objects refused\n"
     "  info FILE.h5            summarise a case or output file\n"
     "  convert OLD.h5 NEW.h5   rewrite a case file of an earlier format in the current one\n"
+    "  check-plugin PATH.so    run the conformance checks of a plugin object (CSV on stdout)\n"
     "\n"
-    "sph2d --version | sph2d <command> --help\n";
+    "sph2d --version | sph2d <command> --help\n"
+    "\n"
+    "exit codes: 0 done, 1 I/O error, 2 bad input, 3 instability, 4 a conformance check\n"
+    "failed (check-plugin), 130/143 interrupted\n";
 
 static const char *const USAGE_RUN =
     "usage: sph2d run CASE.h5 -o OUT.h5 [--threads N] [--plugin-path DIR] [--overwrite] [--quiet]\n"
@@ -435,5 +440,7 @@ static int dispatch(int argc, char **argv)
         return cmd_info(argc - 1, argv + 1);
     if (strcmp(cmd, "convert") == 0)
         return cmd_convert(argc - 1, argv + 1);
+    if (strcmp(cmd, "check-plugin") == 0)
+        return cmd_check_plugin(argc - 1, argv + 1);
     return usage_error(USAGE_MAIN, "unknown command '%s'", cmd);
 }
