@@ -163,8 +163,10 @@ static void check_normalisation(kern *k)
 {
     conform_begin(k->c, "normalisation");
     double m = conform_integrate(mass_integrand, k, 0.0, k->qmax, PANEL);
-    if (isnan(m))
-        return row_failed_call(k, "normalisation", TOL_NORM);
+    if (isnan(m)) {
+        row_failed_call(k, "normalisation", TOL_NORM);
+        return;
+    }
     double e = fabs(m - 1.0);
     snprintf(k->detail, sizeof k->detail, "2 pi int_0^%g w(q) q dq = %.15g (Gauss-Legendre, "
              "panels of 1/64 h)", k->qmax, m);
@@ -183,8 +185,10 @@ static void check_compact(kern *k)
     for (size_t i = 0; i < N; i++)
         q[i] = k->qmax * f[i];
     q[1] = nextafter(k->qmax, INFINITY);
-    if (eval(k, N, q, w, dw) != 0)
-        return row_failed_call(k, "compact_support", 0.0);
+    if (eval(k, N, q, w, dw) != 0) {
+        row_failed_call(k, "compact_support", 0.0);
+        return;
+    }
     double worst = 0.0;
     size_t at = 0;
     for (size_t i = 0; i < N; i++) {
@@ -229,8 +233,10 @@ static void check_gradient(kern *k)
                 q[n++] = b + 2.0 * s * d;
     for (size_t i = 0; i < n; i++)
         qp[i] = q[i] + d, qm[i] = q[i] - d;
-    if (eval(k, n, q, NULL, dw) != 0 || eval(k, n, qp, wp, NULL) != 0 || eval(k, n, qm, wm, NULL) != 0)
-        return row_failed_call(k, "gradient", TOL_GRAD);
+    if (eval(k, n, q, NULL, dw) != 0 || eval(k, n, qp, wp, NULL) != 0 || eval(k, n, qm, wm, NULL) != 0) {
+        row_failed_call(k, "gradient", TOL_GRAD);
+        return;
+    }
     double scale = 0.0, worst = 0.0, fd_at = 0.0;
     size_t at = 0;
     for (size_t i = 0; i < n; i++)
@@ -255,8 +261,10 @@ static void check_positivity(kern *k)
     for (size_t i = 0; i < N_SIGN; i++)
         q[i] = i * k->qmax / N_SIGN;
     q[N_SIGN] = nextafter(k->qmax, 0.0);
-    if (eval(k, N_SIGN + 1, q, w, dw) != 0)
-        return row_failed_call(k, "positivity", TOL_SIGN);
+    if (eval(k, N_SIGN + 1, q, w, dw) != 0) {
+        row_failed_call(k, "positivity", TOL_SIGN);
+        return;
+    }
     double wscale = fabs(w[0]) > 0.0 ? fabs(w[0]) : 1.0, dscale = 0.0, worst = 0.0;
     size_t at = 0;
     for (size_t i = 0; i <= N_SIGN; i++)
@@ -351,8 +359,10 @@ static void check_second_moment(kern *k)
 {
     conform_begin(k->c, "second_moment");
     double m2 = conform_integrate(second_integrand, k, 0.0, k->qmax, PANEL);
-    if (isnan(m2))
-        return row_failed_call(k, "second_moment", 0.0);
+    if (isnan(m2)) {
+        row_failed_call(k, "second_moment", 0.0);
+        return;
+    }
     int ok = isfinite(m2) && m2 > 0.0;
     snprintf(k->detail, sizeof k->detail, "int q^2 w(q) d^2q = %.12g h^2 (reported; must be finite "
              "and > 0)", m2);
@@ -378,14 +388,18 @@ static void check_determinism(kern *k)
         bad = eval(k, i + 7 <= N_DET ? 7 : N_DET - i, rq + i, rw + i, rdw + i);
     for (size_t i = 0; !bad && i < N_DET; i++)
         bad = eval(k, 1, q + i, sw + i, sdw + i);
-    if (bad)
-        return row_failed_call(k, "determinism", 0.0);
+    if (bad) {
+        row_failed_call(k, "determinism", 0.0);
+        return;
+    }
     size_t diff = 0;
     for (size_t i = 0; i < N_DET; i++)
         diff += bits_differ(w[i], rw[N_DET - 1 - i]) + bits_differ(dw[i], rdw[N_DET - 1 - i]) +
                 bits_differ(w[i], sw[i]) + bits_differ(dw[i], sdw[i]);
-    if (eval(k, N_DET, q, sw, NULL) != 0 || eval(k, N_DET, q, NULL, sdw) != 0)
-        return row_failed_call(k, "determinism", 0.0);
+    if (eval(k, N_DET, q, sw, NULL) != 0 || eval(k, N_DET, q, NULL, sdw) != 0) {
+        row_failed_call(k, "determinism", 0.0);
+        return;
+    }
     for (size_t i = 0; i < N_DET; i++)
         diff += bits_differ(w[i], sw[i]) + bits_differ(dw[i], sdw[i]);
     snprintf(k->detail, sizeof k->detail, "%zu of %d values differ between batches (one of %d, "
