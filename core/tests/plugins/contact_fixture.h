@@ -1,6 +1,6 @@
 /* A contact law built for the tests, shaped by macros set before inclusion: its id, its
  * answer (CF_RESPOND, a function of (state, batch, out)), its parameters (CF_PARAMS) and
- * create (CF_CREATE, optional), the descriptor's size and mode. */
+ * create (CF_CREATE, optional), the descriptor's size, mode and flags. */
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
@@ -15,6 +15,9 @@
 #endif
 #ifndef CF_MODE
 #define CF_MODE SPH2D_CONTACT_IMPULSE
+#endif
+#ifndef CF_FLAGS
+#define CF_FLAGS 0u
 #endif
 
 #ifndef CF_CREATE
@@ -40,5 +43,5 @@ static int CF_RESPOND(void *state, const sph2d_contact_batch *batch, sph2d_conta
 static const sph2d_contact_plugin cf_plugin = {
     {(uint32_t)CF_SIZE, SPH2D_ABI_VERSION, SPH2D_KIND_CONTACT, 0, CF_ID, "0.0.1",
      "a contact law of the tests", "", CF_PARAMS, CF_CREATE, cf_destroy},
-    NULL, CF_MODE, 0, CF_RESPOND};
+    NULL, CF_MODE, CF_FLAGS, CF_RESPOND};
 SPH2D_DEFINE_SINGLE_ENTRY(cf_plugin)
