@@ -33,6 +33,7 @@ typedef struct options {
     const char *set[MAX_SETS]; /* "NAME=VALUE" as given */
     size_t n_set;
     int quiet;
+    int header; /* the CSV header is out (before the first instance's rows) */
 } options;
 
 /* ------------------------------------------------------------------ rows */
@@ -222,7 +223,7 @@ static int check_selection(const options *o, const sph2d_registry *r)
 
 /* Creates plugin p with its --set values and runs its kind's checks.  0, or the exit code of
  * a failure to create it (2, or 1 out of memory). */
-static int check_one(const options *o, sph2d_registry *r, const sph2d_plugin_info *p, int *failed)
+static int check_one(options *o, sph2d_registry *r, const sph2d_plugin_info *p, int *failed)
 {
     sph2d_plugin_choice choice = {{0}, NULL, sph2d_paramset_create()};
     if (choice.params == NULL)
@@ -238,6 +239,9 @@ static int check_one(const options *o, sph2d_registry *r, const sph2d_plugin_inf
     sph2d_paramset_free(choice.params);
     if (rc != 0)
         return rc;
+    if (!o->header)
+        printf("kind,id,check,value,tolerance,passed,detail\n");
+    o->header = 1;
     conform_ctx c = {inst, sph2d_kind_name((int)p->kind), p->id, o->quiet, 0, 0};
     switch (p->kind) {
     case SPH2D_KIND_KERNEL: conform_kernel(&c); break;
@@ -271,8 +275,6 @@ int cmd_check_plugin(int argc, char **argv)
     }
     rc = check_selection(&o, r);
     int failed = 0;
-    if (rc == 0)
-        printf("kind,id,check,value,tolerance,passed,detail\n");
     for (size_t k = 0; rc == 0 && k < sph2d_registry_count(r); k++) {
         const sph2d_plugin_info *p = sph2d_registry_get(r, k, NULL);
         if (selected(&o, p))

@@ -213,8 +213,32 @@ static int near_breakpoint(double q, double qmax, double step)
     return q <= step || q >= qmax - step || fabs(q - half) <= step;
 }
 
+/* Across each breakpoint b inside (0, q_max): (w(b + d) - w(b - d)) / 2d lies between the
+ * one-sided slopes at a kink, and grows as 1/d at a jump of w (whose derivative no dw/dq can
+ * give).  The largest excess of its size over `scale` = max |dw/dq|, relative to scale, in
+ * *excess (at q = *at).  0, or 1 on a failed call. */
+static int jump_excess(kern *k, double d, double scale, double *excess, double *at)
+{
+    double qp[64], qm[64], wp[64], wm[64], b[64];
+    size_t n = 0;
+    for (double x = 0.5; x < k->qmax - 2.0 * d && n < 64; x += 0.5)
+        b[n] = x, qp[n] = x + d, qm[n++] = x - d;
+    *excess = 0.0, *at = NAN;
+    if (n == 0)
+        return 0;
+    if (eval(k, n, qp, wp, NULL) != 0 || eval(k, n, qm, wm, NULL) != 0)
+        return 1;
+    for (size_t i = 0; i < n; i++) {
+        double e = (fabs(wp[i] - wm[i]) / (2.0 * d) - scale) / (scale > 0.0 ? scale : 1.0);
+        if (e > *excess)
+            *excess = e, *at = b[i];
+    }
+    return 0;
+}
+
 /* Gradient: dw/dq against (w(q + d) - w(q - d)) / 2d, d = 1e-5 q_max, relative to
- * max |dw/dq| over (0, q_max), at points off the breakpoints and 2d either side of them. */
+ * max |dw/dq| over (0, q_max), at points off the breakpoints and 2d either side of them; and
+ * no jump of w at a breakpoint (jump_excess). */
 static void check_gradient(kern *k)
 {
     conform_begin(k->c, "gradient");
@@ -237,7 +261,7 @@ static void check_gradient(kern *k)
         row_failed_call(k, "gradient", TOL_GRAD);
         return;
     }
-    double scale = 0.0, worst = 0.0, fd_at = 0.0;
+    double scale = 0.0, worst = 0.0, fd_at = 0.0, jump, jump_at;
     size_t at = 0;
     for (size_t i = 0; i < n; i++)
         scale = fmax(scale, fabs(dw[i]));
@@ -246,9 +270,18 @@ static void check_gradient(kern *k)
         if (e > worst)
             worst = e, at = i, fd_at = fd;
     }
-    snprintf(k->detail, sizeof k->detail, "largest |dw/dq - central difference| / max|dw/dq| at "
-             "q = %.9g: dw/dq = %.9g, difference %.9g (step %g, %zu points)",
-             q[at], dw[at], fd_at, d, n);
+    if (jump_excess(k, d, scale, &jump, &jump_at) != 0) {
+        row_failed_call(k, "gradient", TOL_GRAD);
+        return;
+    }
+    if (jump > worst && jump > TOL_GRAD)
+        snprintf(k->detail, sizeof k->detail, "w jumps at q = %g: |w(q + d) - w(q - d)| / 2d exceeds "
+                 "max|dw/dq| = %.9g by %.6g of it (step d = %g)", jump_at, scale, jump, d);
+    else
+        snprintf(k->detail, sizeof k->detail, "largest |dw/dq - central difference| / max|dw/dq| at "
+                 "q = %.9g: dw/dq = %.9g, difference %.9g (step %g, %zu points; no jump of w at the "
+                 "multiples of h/2)", q[at], dw[at], fd_at, d, n);
+    worst = fmax(worst, jump);
     conform_row(k->c, "gradient", worst, TOL_GRAD, conform_le(worst, TOL_GRAD), k->detail);
 }
 
