@@ -214,7 +214,7 @@ static void check_penetration(cont *k)
             return;
         }
         if (-k->min_gap / DX > worst) /* < 0: it never touched the wall's face */
-            worst = -k->min_gap / DX, at = speeds[i];
+            worst = 0.0 - k->min_gap / DX, at = speeds[i];
     }
     snprintf(k->detail, sizeof k->detail, "largest overlap -gap = %.4g dx (dx = %.4g mm) at %g m/s, "
              "normal impacts at 0.5, 1.5, %g m/s of a %g kg/m disc, dt = %g s", worst, 1e3 * DX,
@@ -294,30 +294,37 @@ static size_t responses_differ(const sph2d_contact_response *o, const sph2d_cont
 }
 
 /* A contact answered alone and as the middle of a batch of three whose arrays have a stride 32
- * bytes longer than the structs (a later minor version's, plugin.h: "use the accessors"). */
+ * bytes longer than the structs (a later minor version's, plugin.h: "use the accessors"); the
+ * number of response values that differ (0 with k->failed set on a failed call). */
 static size_t batch_independence(cont *k)
 {
     enum { PAD = 32 };
     const size_t ps = sizeof(sph2d_contact_pair) + PAD, os = sizeof(sph2d_contact_response) + PAD;
-    _Alignas(16) unsigned char pairs[3 * (sizeof(sph2d_contact_pair) + PAD)];
-    _Alignas(16) unsigned char outs[3 * (sizeof(sph2d_contact_response) + PAD)];
     const double gaps[3] = {0.3 * DX, -0.05 * DX, -0.2 * DX}, vys[3] = {0.5, -1.0, -2.0};
-    sph2d_contact_pair one;
-    sph2d_contact_response alone;
-    memset(pairs, 0, sizeof pairs), memset(outs, 0, sizeof outs);
+    char *pairs = calloc(3, ps), *outs = calloc(3, os); /* allocated: no declared type */
+    size_t diff = 0;
+    if (pairs == NULL || outs == NULL) {
+        snprintf(k->detail, sizeof k->detail, "out of memory for a batch of 3 contacts");
+        k->failed = 1;
+    }
     k->g = -GRAVITY, k->t = 0.0;
-    for (int i = 0; i < 3; i++) {
+    for (int i = 0; !k->failed && i < 3; i++) {
         disc d = {0.01 * i, RADIUS + gaps[i], 0.0, 0.3, vys[i], 5.0, 0, 0, 0};
         sph2d_contact_pair *p = (sph2d_contact_pair *)(void *)(pairs + i * ps);
         find_contact(k, &d, p);
         prefill(p, (sph2d_contact_response *)(void *)(outs + i * os));
     }
-    one = *(sph2d_contact_pair *)(void *)(pairs + ps);
-    prefill(&one, &alone);
-    if (respond(k, &one, sizeof one, &alone, sizeof alone, 1, 0) != 0 ||
-        respond(k, pairs, ps, outs, os, 3, 0) != 0)
-        return 0;
-    return responses_differ(&alone, (sph2d_contact_response *)(void *)(outs + os));
+    if (!k->failed) {
+        sph2d_contact_pair one = *(sph2d_contact_pair *)(void *)(pairs + ps);
+        sph2d_contact_response alone;
+        prefill(&one, &alone);
+        if (respond(k, &one, sizeof one, &alone, sizeof alone, 1, 0) == 0 &&
+            respond(k, pairs, ps, outs, os, 3, 0) == 0)
+            diff = responses_differ(&alone, (sph2d_contact_response *)(void *)(outs + os));
+    }
+    free(pairs);
+    free(outs);
+    return diff;
 }
 
 /* Determinism (plugin.h: respond() is deterministic): the same grazing impact twice gives the

@@ -29,6 +29,9 @@
  * another dimension's constant (30% off or more). */
 #define TOL_LATTICE 5e-2
 
+/* The largest support taken: 100 h holds 60,000 neighbours at h/dx = 1.414, which no SPH
+ * kernel has (the stock ones reach 2 and 3), and the checks' lattice would not fit. */
+#define QMAX_MAX 100.0
 #define N_GRAD 2000 /* points of the gradient check */
 #define N_SIGN 4000 /* points of the positivity check */
 #define N_DET 257   /* points of the determinism check */
@@ -139,7 +142,8 @@ static int second_integrand(void *user, size_t n, const double *q, double *y)
 
 /* ------------------------------------------------------------------ checks */
 
-/* support(): q_max finite and > 0 (plugin.h: w(q) = 0 for q >= q_max).  0 when usable. */
+/* support(): q_max finite and > 0 (plugin.h: w(q) = 0 for q >= q_max), and <= QMAX_MAX.  0
+ * when usable. */
 static int check_support(kern *k)
 {
     conform_begin(k->c, "support");
@@ -150,9 +154,9 @@ static int check_support(kern *k)
         row_failed_call(k, "support", 0.0);
         return 1;
     }
-    int ok = isfinite(q) && q > 0.0;
+    int ok = isfinite(q) && q > 0.0 && q <= QMAX_MAX;
     snprintf(k->detail, sizeof k->detail, "support() gave q_max = %.17g%s", q,
-             ok ? "" : ": it must be finite and > 0");
+             ok ? "" : ": it must be finite, > 0 and <= 100");
     conform_row(k->c, "support", q, 0.0, ok ? CONFORM_PASS : CONFORM_FAIL, k->detail);
     k->qmax = q;
     return !ok;
