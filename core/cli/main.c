@@ -192,8 +192,16 @@ static int cmd_run(int argc, char **argv)
     sigaction(SIGTERM, &sa, NULL);
 
     progress pr = {isatty(STDERR_FILENO), wall(), 0.0, 0};
-    sph2d_run_options ro = {threads, overwrite, case_path, &g_stop, quiet ? NULL : on_progress,
-                            &pr, max_steps, 1, restart};
+    sph2d_run_options ro;
+    sph2d_run_options_init(&ro);
+    ro.threads = threads;
+    ro.overwrite = overwrite;
+    ro.case_path = case_path;
+    ro.stop = &g_stop;
+    ro.progress = quiet ? NULL : on_progress;
+    ro.progress_user = &pr;
+    ro.max_steps = max_steps;
+    ro.checkpoint = restart;
     rc = resume ? sph2d_resume(resume, reg, &ro, &err) : sph2d_run(&cs, reg, out, &ro, &err);
     if (resume)
         out = resume;

@@ -1375,7 +1375,7 @@ static void write_frames(sph2d_output *o, int nframes, int nsamples_per_frame, i
                                      fs.col[COL_P], fs.kind, &e),
                   "sph2d_output_frame", &e);
         for (int s = 0; s < nsamples_per_frame; s++) {
-            sph2d_diagnostics d = {0.1 * f + 0.01 * s, *step, 1e-4, 1, 2, 3, 160, 0.5, 0, 0};
+            sph2d_diagnostics d = {0.1 * f + 0.01 * s, *step, 1e-4, 1, 2, 3, 160, 0.5, 0, 0, 0, 0};
             double pr[2] = {100.0 * f + s, NAN};
             double h[1] = {0.25};
             assert_int_equal(sph2d_output_sample(o, &d, pr, h, NULL, &e), SPH2D_OK);
@@ -1410,7 +1410,7 @@ static void test_output_complete(void **state)
     out_run r;
     out_start(&r, "out.h5", 1, 3, 4);
     /* two samples after the last frame: close must write them */
-    sph2d_diagnostics d = {0.35, r.step, 1e-4, 1, 2, 3, 160, 0.5, 0, 0};
+    sph2d_diagnostics d = {0.35, r.step, 1e-4, 1, 2, 3, 160, 0.5, 0, 0, 0, 0};
     assert_int_equal(sph2d_output_sample(r.o, &d, NULL, NULL, NULL, &r.e), SPH2D_OK);
     assert_int_equal(sph2d_output_sample(r.o, &d, NULL, NULL, NULL, &r.e), SPH2D_OK);
     assert_int_equal(sph2d_output_close(r.o, SPH2D_OK, NULL, 123, 4.5, &r.e), SPH2D_OK);
@@ -1638,7 +1638,7 @@ static void test_output_no_probes(void **state)
     assert_int_equal(sph2d_case_alloc_particles(&c, 2), SPH2D_OK);
     sph2d_output *o = new_output(path, sizeof path, "noprobes.out", &c, NULL);
     sph2d_error e = {0};
-    sph2d_diagnostics d = {0.5, 7, 1e-3, 0, 0, 0, 0, 0, 0, 0};
+    sph2d_diagnostics d = {0.5, 7, 1e-3, 0, 0, 0, 0, 0, 0, 0, 0, 0};
     assert_int_equal(sph2d_output_sample(o, &d, NULL, NULL, NULL, &e), SPH2D_OK);
     assert_int_equal(sph2d_output_sample(o, &d, NULL, NULL, NULL, &e), SPH2D_OK);
     double z[2] = {0, 0};

@@ -16,6 +16,26 @@ extern "C" {
 #define SPH2D_CASE_FORMAT_VERSION 2   /* /format_version of the case files this core reads */
 #define SPH2D_OUTPUT_FORMAT_VERSION 2 /* /format_version of the output files it writes */
 
+/* ------------------------------------------------------------------ layouts */
+
+/* The structs a caller allocates and the library fills or reads are sized, so that a caller
+ * built against another sph2d.h is refused (SPH2D_ERR_ABI, naming both sizes) instead of
+ * having memory past its struct written:
+ *   - the functions that take sph2d_params, sph2d_case, sph2d_diagnostics,
+ *     sph2d_body_sample or sph2d_provenance are macros passing sizeof the type as the
+ *     caller's header declares it to a `_sized` function, which refuses any size other than
+ *     its own before it touches the struct; a sph2d_case also records its size
+ *     (struct_size, set by sph2d_case_init and sph2d_case_read), which every function
+ *     taking a case checks, so a case not made by this library's functions is refused too;
+ *   - sph2d_run_options will grow: sph2d_run and sph2d_resume accept any size from its first
+ *     layout's (SPH2D_RUN_OPTIONS_SIZE_V0) on: fields beyond a smaller struct take their
+ *     defaults (sph2d_run_options_init), and a larger one is accepted when its bytes beyond
+ *     this library's fields are all zero (what sph2d_run_options_init of a newer header
+ *     leaves there).
+ * sph2d_error's layout is fixed.  A layout change that these rules do not absorb changes
+ * the library's soname (libsph2d.so.N).  Other languages call the `_sized` functions with
+ * the sizes of this header. */
+
 /* ------------------------------------------------------------------ errors */
 
 /* Core status codes, beyond the plugin ones of sph2d_status (which the core also uses). */
@@ -148,8 +168,9 @@ typedef struct sph2d_core_param {
 
 /* The table of core parameters, `*n` rows. */
 const sph2d_core_param *sph2d_core_params(size_t *n);
-/* Sets every field of `p` to its default. */
-void sph2d_params_defaults(sph2d_params *p);
+/* Sets every field of `p` to its default (SPH2D_ERR_ABI for another layout). */
+int sph2d_params_defaults_sized(sph2d_params *p, size_t size);
+#define sph2d_params_defaults(p) sph2d_params_defaults_sized((p), sizeof(sph2d_params))
 
 /* A plugin chosen by a case (/plugins/<kind>). */
 typedef struct sph2d_plugin_choice {
@@ -221,6 +242,7 @@ static inline double sph2d_probe_support(const sph2d_probes *p, size_t k)
 }
 
 typedef struct sph2d_case {
+    size_t struct_size; /* sizeof(sph2d_case), set by sph2d_case_init and sph2d_case_read */
     int format_version;
     char *title;  /* owned, may be NULL */
     char *source; /* the file it was read from, for messages (owned, may be NULL) */
@@ -244,8 +266,10 @@ typedef struct sph2d_case {
     sph2d_probes probes;
 } sph2d_case;
 
-/* Zeroes the case and sets parameter defaults and empty parameter sets. */
-int sph2d_case_init(sph2d_case *c);
+/* Zeroes the case and sets parameter defaults and empty parameter sets (SPH2D_ERR_ABI, the
+ * case untouched, for another layout). */
+int sph2d_case_init_sized(sph2d_case *c, size_t size);
+#define sph2d_case_init(c) sph2d_case_init_sized((c), sizeof(sph2d_case))
 /* Allocates the particle arrays for n particles (zeroed, body = -1). */
 int sph2d_case_alloc_particles(sph2d_case *c, size_t n);
 /* Allocates zeroed wall normals nx, ny for the case's c->n particles (replacing any). */
@@ -253,7 +277,8 @@ int sph2d_case_alloc_normals(sph2d_case *c);
 void sph2d_case_free(sph2d_case *c);
 /* Reads and checks a case file.  Every bad input gives one message naming the file,
  * field and value, and SPH2D_ERR_INPUT (or SPH2D_ERR_IO when unreadable). */
-int sph2d_case_read(const char *path, sph2d_case *c, sph2d_error *err);
+int sph2d_case_read_sized(const char *path, sph2d_case *c, size_t size, sph2d_error *err);
+#define sph2d_case_read(path, c, err) sph2d_case_read_sized((path), (c), sizeof(sph2d_case), (err))
 /* Checks the physical consistency of a case already in memory (what _read checks after
  * parsing): shapes, finiteness, positivity, particles inside the domain, probes. */
 int sph2d_case_check(const sph2d_case *c, const char *where, sph2d_error *err);
@@ -359,8 +384,11 @@ typedef struct sph2d_output sph2d_output;
 
 /* Creates an output file (refused when it exists unless overwrite), writes the provenance,
  * the parameters, the probes' description and empty series. */
-int sph2d_output_open(const char *path, int overwrite, const sph2d_case *c,
-                      const sph2d_provenance *prov, sph2d_output **out, sph2d_error *err);
+int sph2d_output_open_sized(const char *path, int overwrite, const sph2d_case *c,
+                            const sph2d_provenance *prov, size_t prov_size, sph2d_output **out,
+                            sph2d_error *err);
+#define sph2d_output_open(path, overwrite, c, prov, out, err) \
+    sph2d_output_open_sized((path), (overwrite), (c), (prov), sizeof(sph2d_provenance), (out), (err))
 /* Opens the output file of an interrupted or killed run for `sph2d run --resume`: keeps its
  * frames [0, frames) and the first `rows` rows of its series, drops what came after (the
  * resumed run writes it again) and sets the status back to "running".  SPH2D_ERR_INPUT for a
@@ -381,8 +409,12 @@ int sph2d_output_frame(sph2d_output *o, double time, int64_t step, size_t n, con
 /* One row of /series/diagnostics, of the probe series (values per probe, NaN when a
  * probe sees no fluid) and of the bodies' series (bodies: the case's n_bodies samples, may
  * be NULL when it has none). */
-int sph2d_output_sample(sph2d_output *o, const sph2d_diagnostics *d, const double *pressure,
-                        const double *height, const sph2d_body_sample *bodies, sph2d_error *err);
+int sph2d_output_sample_sized(sph2d_output *o, const sph2d_diagnostics *d, size_t d_size,
+                              const double *pressure, const double *height,
+                              const sph2d_body_sample *bodies, size_t body_size, sph2d_error *err);
+#define sph2d_output_sample(o, d, pressure, height, bodies, err)                                \
+    sph2d_output_sample_sized((o), (d), sizeof(sph2d_diagnostics), (pressure), (height), (bodies), \
+                              sizeof(sph2d_body_sample), (err))
 /* Records the end (status, message, steps, wall time) and closes; o is freed.  Always
  * closes, even when it returns an error. */
 int sph2d_output_close(sph2d_output *o, int status, const char *message, int64_t steps,
@@ -405,13 +437,16 @@ size_t sph2d_sim_count(const sph2d_sim *s);
 /* Copies the state into arrays of n (case order).  Any pointer may be NULL. */
 void sph2d_sim_get_state(const sph2d_sim *s, double *x, double *y, double *vx, double *vy,
                          double *rho, double *p, uint8_t *kind);
-int sph2d_sim_diagnostics(sph2d_sim *s, sph2d_diagnostics *d, sph2d_error *err);
+int sph2d_sim_diagnostics_sized(sph2d_sim *s, sph2d_diagnostics *d, size_t size, sph2d_error *err);
+#define sph2d_sim_diagnostics(s, d, err) sph2d_sim_diagnostics_sized((s), (d), sizeof(sph2d_diagnostics), (err))
 /* Probe values now: pressure[n_pressure] [Pa] and height[n_height] [m] (either may be NULL). */
 int sph2d_sim_probes(sph2d_sim *s, double *pressure, double *height, sph2d_error *err);
 /* The bodies now: out[n_bodies] (position, velocity, both estimates of the fluid's load). */
-int sph2d_sim_bodies(sph2d_sim *s, sph2d_body_sample *out, sph2d_error *err);
-/* Provenance of the instances (valid while s lives). */
-void sph2d_sim_provenance(const sph2d_sim *s, sph2d_provenance *prov);
+int sph2d_sim_bodies_sized(sph2d_sim *s, sph2d_body_sample *out, size_t size, sph2d_error *err);
+#define sph2d_sim_bodies(s, out, err) sph2d_sim_bodies_sized((s), (out), sizeof(sph2d_body_sample), (err))
+/* Provenance of the instances (valid while s lives; SPH2D_ERR_ABI for another layout). */
+int sph2d_sim_provenance_sized(const sph2d_sim *s, sph2d_provenance *prov, size_t size, sph2d_error *err);
+#define sph2d_sim_provenance(s, prov, err) sph2d_sim_provenance_sized((s), (prov), sizeof(sph2d_provenance), (err))
 /* The build of the pair loop a simulation created now runs: "x86-64-v3" or "baseline"
  * (results agree between builds to rounding, and are bitwise reproducible within one;
  * SPH2D_PAIR_LOOP=base in the environment selects the baseline). */
@@ -420,6 +455,7 @@ const char *sph2d_pair_loop_build(void);
 /* Called at each sample of sph2d_run: time, end time, steps, the last dt. */
 typedef void (*sph2d_progress_fn)(void *user, double time, double t_end, int64_t steps);
 
+/* Fill with sph2d_run_options_init (the defaults below), then set what differs. */
 typedef struct sph2d_run_options {
     int threads;                  /* OpenMP threads, 0 = default */
     int overwrite;                /* replace an existing output file */
@@ -431,18 +467,29 @@ typedef struct sph2d_run_options {
     int write_output;             /* 0: no output file (benchmark) */
     int checkpoint;               /* 1: after each frame, the restart file OUT.restart.h5 that
                                      sph2d_resume continues from (removed once completed) */
+    /* fields appended later go here, each with its default in sph2d_run_options_init */
 } sph2d_run_options;
+
+/* The first layout's size: a smaller struct is refused (LP64). */
+#define SPH2D_RUN_OPTIONS_SIZE_V0 56u
+/* The defaults: threads 0, overwrite 0, no case path, no stop flag, no progress, max_steps 0,
+ * write_output 1, checkpoint 1. */
+void sph2d_run_options_init(sph2d_run_options *opt);
 
 /* Runs a case to its end time, writing frames and series to out_path.  On an instability
  * or interrupt the file keeps every completed frame and records the status. */
-int sph2d_run(const sph2d_case *c, sph2d_registry *r, const char *out_path,
-              const sph2d_run_options *opt, sph2d_error *err);
+int sph2d_run_sized(const sph2d_case *c, sph2d_registry *r, const char *out_path,
+                    const sph2d_run_options *opt, size_t opt_size, sph2d_error *err);
+#define sph2d_run(c, r, out_path, opt, err) \
+    sph2d_run_sized((c), (r), (out_path), (opt), sizeof(sph2d_run_options), (err))
 /* Continues the run whose output is out_path from its restart file (the last frame written
  * with a checkpoint), reading the case file the run started from (refused when it changed
  * since).  The final state is the one the run would have reached uninterrupted, bit for bit.
  * opt->overwrite and opt->case_path are not used. */
-int sph2d_resume(const char *out_path, sph2d_registry *r, const sph2d_run_options *opt,
-                 sph2d_error *err);
+int sph2d_resume_sized(const char *out_path, sph2d_registry *r, const sph2d_run_options *opt,
+                       size_t opt_size, sph2d_error *err);
+#define sph2d_resume(out_path, r, opt, err) \
+    sph2d_resume_sized((out_path), (r), (opt), sizeof(sph2d_run_options), (err))
 
 #ifdef __cplusplus
 }

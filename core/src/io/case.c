@@ -6,10 +6,14 @@
 #include <string.h>
 
 #include "case_check.h"
+#include "layout.h"
 
-int sph2d_case_init(sph2d_case *c)
+int sph2d_case_init_sized(sph2d_case *c, size_t size)
 {
+    if (size != sizeof *c)
+        return sph2d_layout_exact("sph2d_case", size, sizeof *c, NULL);
     memset(c, 0, sizeof *c);
+    c->struct_size = sizeof *c;
     sph2d_params_defaults(&c->params);
     c->format_version = SPH2D_CASE_FORMAT_VERSION;
     sph2d_plugin_choice *ch[4] = {&c->kernel, &c->eos, &c->rheology, &c->contact};
@@ -350,6 +354,10 @@ int sph2d_case_check(const sph2d_case *c, const char *where, sph2d_error *err)
     chk k = {where ? where : "case", err};
     if (c == NULL)
         return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: no case", k.where);
+    if (c->struct_size != sizeof *c)
+        return sph2d_error_set(err, SPH2D_ERR_ABI, "%s: a sph2d_case of struct_size %zu, not "
+                               "made by this library's sph2d_case_init or sph2d_case_read (its "
+                               "cases have %zu)", k.where, c->struct_size, sizeof *c);
     if (c->format_version != SPH2D_CASE_FORMAT_VERSION)
         return sph2d_error_set(err, SPH2D_ERR_INPUT,
                                "%s: /format_version = %d: this sph2d reads format version %d",

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "case_reader.h"
+#include "layout.h"
 
 /* ================================================================== the reader's helpers */
 
@@ -721,8 +722,10 @@ static int read_case(const char *path, sph2d_case *c, int legacy, sph2d_error *e
  * the physical ones by sph2d_case_check, called last.  On success the caller owns c and
  * releases it with sph2d_case_free; on any error c is left freed (zeroed), so the caller need
  * not clean up. */
-int sph2d_case_read(const char *path, sph2d_case *c, sph2d_error *err)
+int sph2d_case_read_sized(const char *path, sph2d_case *c, size_t size, sph2d_error *err)
 {
+    if (size != sizeof *c)
+        return sph2d_layout_exact("sph2d_case", size, sizeof *c, err);
     return read_case(path, c, 0, err);
 }
 

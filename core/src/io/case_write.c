@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "h5io.h"
+#include "layout.h"
 
 /* ================================================================== case writer */
 
@@ -282,6 +283,8 @@ int sph2d_case_write(const char *path, const sph2d_case *c, sph2d_error *err)
     if (path == NULL || c == NULL)
         return sph2d_error_set(err, SPH2D_ERR_INPUT, "sph2d_case_write: no %s",
                                path ? "case" : "path");
+    if (c->struct_size != sizeof *c)
+        return sph2d_layout_exact("sph2d_case (its struct_size)", c->struct_size, sizeof *c, err);
     if (c->n > 0 && (!c->x || !c->y || !c->vx || !c->vy || !c->rho || !c->mass || !c->kind))
         return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: particle arrays not allocated", path);
     sph2d_h5_quiet q;

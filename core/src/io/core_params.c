@@ -3,6 +3,7 @@
 #include <stddef.h>
 #include <string.h>
 
+#include "layout.h"
 #include "sph2d/sph2d.h"
 
 #define MIN SPH2D_PARAM_HAS_MIN
@@ -82,8 +83,10 @@ const sph2d_core_param *sph2d_core_params(size_t *n)
     return table;
 }
 
-void sph2d_params_defaults(sph2d_params *p)
+int sph2d_params_defaults_sized(sph2d_params *p, size_t size)
 {
+    if (size != sizeof *p)
+        return sph2d_layout_exact("sph2d_params", size, sizeof *p, NULL);
     memset(p, 0, sizeof *p);
     for (size_t k = 0; k < sizeof table / sizeof table[0]; k++) {
         const sph2d_core_param *row = &table[k];
@@ -93,4 +96,5 @@ void sph2d_params_defaults(sph2d_params *p)
         else /* INT, and string enums stored as their index (0 = first choice) */
             *(int64_t *)field = (int64_t)row->spec.default_value;
     }
+    return SPH2D_OK;
 }

@@ -11,6 +11,7 @@
 #include <stddef.h>
 
 #include "h5io.h"
+#include "layout.h"
 
 #define N_DIAG 12
 
@@ -446,15 +447,20 @@ static sph2d_output *output_new(const char *path, const sph2d_case *c)
 
 /* Creates path (refused when it exists unless overwrite, so that a finished run is never
  * lost by a repeated command) with status "running".  On failure nothing is left behind. */
-int sph2d_output_open(const char *path, int overwrite, const sph2d_case *c,
-                      const sph2d_provenance *prov, sph2d_output **out, sph2d_error *err)
+int sph2d_output_open_sized(const char *path, int overwrite, const sph2d_case *c,
+                            const sph2d_provenance *prov, size_t prov_size, sph2d_output **out,
+                            sph2d_error *err)
 {
+    if (prov_size != sizeof *prov)
+        return sph2d_layout_exact("sph2d_provenance", prov_size, sizeof *prov, err);
     errno = 0;
     if (out != NULL)
         *out = NULL;
     if (path == NULL || c == NULL || out == NULL)
         return sph2d_error_set(err, SPH2D_ERR_INPUT, "sph2d_output_open: missing %s",
                                path == NULL ? "path" : c == NULL ? "case" : "output pointer");
+    if (c->struct_size != sizeof *c)
+        return sph2d_layout_exact("sph2d_case (its struct_size)", c->struct_size, sizeof *c, err);
     if (!overwrite && access(path, F_OK) == 0)
         return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s exists (use --overwrite)", path);
     sph2d_output *o = output_new(path, c);
@@ -740,9 +746,14 @@ static int append_row(hid_t d, int rank, hsize_t row, size_t ncol, hid_t memtype
 /* Rows go to HDF5's cache and reach the disk at the next frame or at close: flushing every
  * sample would cost more than the samples themselves.  A failed sample leaves o->rows
  * unchanged, so the next one rewrites the same row and the series stay the same length. */
-int sph2d_output_sample(sph2d_output *o, const sph2d_diagnostics *d, const double *pressure,
-                        const double *height, const sph2d_body_sample *bodies, sph2d_error *err)
+int sph2d_output_sample_sized(sph2d_output *o, const sph2d_diagnostics *d, size_t d_size,
+                              const double *pressure, const double *height,
+                              const sph2d_body_sample *bodies, size_t body_size, sph2d_error *err)
 {
+    int rc = sph2d_layout_exact("sph2d_diagnostics", d_size, sizeof *d, err);
+    if (rc != SPH2D_OK || (rc = sph2d_layout_exact("sph2d_body_sample", body_size,
+                                                   sizeof *bodies, err)) != SPH2D_OK)
+        return rc;
     errno = 0;
     if (o == NULL || d == NULL)
         return sph2d_error_set(err, SPH2D_ERR_INTERNAL, "sph2d_output_sample: no %s",

@@ -1,5 +1,6 @@
 /* The run loop: steps a simulation to its end time, writing frames and samples as it goes. */
 #include <math.h>
+#include <stddef.h>
 #include <omp.h>
 #include <stdlib.h>
 #include <time.h>
@@ -10,6 +11,7 @@
 #include <string.h>
 
 #include "checkpoint.h"
+#include "layout.h"
 #include "sim.h"
 
 static double now_s(void)
@@ -17,6 +19,38 @@ static double now_s(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+SPH2D_STATIC_ASSERT(offsetof(sph2d_run_options, checkpoint) + sizeof(int) == SPH2D_RUN_OPTIONS_SIZE_V0,
+                    "the first layout of sph2d_run_options");
+
+void sph2d_run_options_init(sph2d_run_options *opt)
+{
+    memset(opt, 0, sizeof *opt);
+    opt->write_output = 1;
+    opt->checkpoint = 1;
+}
+
+/* The caller's options of `size` bytes as this library's struct (sph2d.h, "Layouts"): a
+ * smaller (older) struct's missing fields take their defaults; a larger (newer) one is
+ * accepted when nothing is set beyond the fields this library knows. */
+static int run_options_read(const sph2d_run_options *opt, size_t size, sph2d_run_options *out,
+                            sph2d_error *err)
+{
+    if (opt == NULL)
+        return sph2d_error_set(err, SPH2D_ERR_INPUT, "no run options");
+    if (size < SPH2D_RUN_OPTIONS_SIZE_V0)
+        return sph2d_error_set(err, SPH2D_ERR_ABI, "sph2d_run_options of %zu bytes: smaller than "
+                               "its first layout (%u bytes)", size, SPH2D_RUN_OPTIONS_SIZE_V0);
+    const unsigned char *tail = (const unsigned char *)opt;
+    for (size_t k = sizeof *out; k < size; k++)
+        if (tail[k] != 0)
+            return sph2d_error_set(err, SPH2D_ERR_ABI, "sph2d_run_options of %zu bytes sets byte "
+                                   "%zu, beyond the %zu this library knows: the caller needs a "
+                                   "newer sph2d", size, k, sizeof *out);
+    sph2d_run_options_init(out);
+    memcpy(out, opt, size < sizeof *out ? size : sizeof *out);
+    return SPH2D_OK;
 }
 
 typedef struct writer {
@@ -131,8 +165,9 @@ static int run_case(const sph2d_case *c, sph2d_registry *r, const char *out_path
                 rc = sph2d_output_resume(out_path, c, (size_t)from->frame + 1, from->rows, &w.out, err);
         } else {
             sph2d_provenance prov = {opt->case_path ? opt->case_path : "", omp_get_max_threads(), 0, {{0}}};
-            sph2d_sim_provenance(s, &prov);
-            rc = sph2d_output_open(out_path, opt->overwrite, c, &prov, &w.out, err);
+            rc = sph2d_sim_provenance(s, &prov, err);
+            if (rc == SPH2D_OK)
+                rc = sph2d_output_open(out_path, opt->overwrite, c, &prov, &w.out, err);
             if (rc == SPH2D_OK && restart) {
                 /* the case as it is now: a resumed run refuses one changed since */
                 ck.case_path = opt->case_path ? realpath(opt->case_path, NULL) : NULL;
@@ -226,30 +261,36 @@ static int run_case(const sph2d_case *c, sph2d_registry *r, const char *out_path
     return rc;
 }
 
-int sph2d_run(const sph2d_case *c, sph2d_registry *r, const char *out_path,
-              const sph2d_run_options *opt, sph2d_error *err)
+int sph2d_run_sized(const sph2d_case *c, sph2d_registry *r, const char *out_path,
+                    const sph2d_run_options *opt, size_t opt_size, sph2d_error *err)
 {
-    return run_case(c, r, out_path, opt, NULL, err);
+    sph2d_run_options o;
+    int rc = run_options_read(opt, opt_size, &o, err);
+    return rc != SPH2D_OK ? rc : run_case(c, r, out_path, &o, NULL, err);
 }
 
-int sph2d_resume(const char *out_path, sph2d_registry *r, const sph2d_run_options *opt,
-                 sph2d_error *err)
+int sph2d_resume_sized(const char *out_path, sph2d_registry *r, const sph2d_run_options *opt,
+                       size_t opt_size, sph2d_error *err)
 {
     sph2d_error local = {0};
     if (err == NULL)
         err = &local;
+    sph2d_run_options o;
+    int rc = run_options_read(opt, opt_size, &o, err);
+    if (rc != SPH2D_OK)
+        return rc;
     char *restart = sph2d_restart_path(out_path);
     if (restart == NULL)
         return sph2d_error_set(err, SPH2D_ERR_NOMEM, "out of memory");
     if (access(out_path, F_OK) != 0 || sph2d_output_completed(out_path)) {
-        int rc = sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: %s", out_path,
-                                 access(out_path, F_OK) != 0 ? "no such output file to resume"
-                                                             : "the run is completed: nothing to resume");
+        rc = sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: %s", out_path,
+                             access(out_path, F_OK) != 0 ? "no such output file to resume"
+                                                         : "the run is completed: nothing to resume");
         free(restart);
         return rc;
     }
     sph2d_checkpoint ck;
-    int rc = sph2d_checkpoint_header(restart, &ck, err);
+    rc = sph2d_checkpoint_header(restart, &ck, err);
     free(restart);
     if (rc != SPH2D_OK)
         return rc;
@@ -263,7 +304,6 @@ int sph2d_resume(const char *out_path, sph2d_registry *r, const sph2d_run_option
                              ck.case_path);
     sph2d_case c;
     if (rc == SPH2D_OK && (rc = sph2d_case_read(ck.case_path, &c, err)) == SPH2D_OK) {
-        sph2d_run_options o = *opt;
         o.case_path = ck.case_path;
         rc = run_case(&c, r, out_path, &o, &ck, err);
         sph2d_case_free(&c);

@@ -10,6 +10,7 @@
 
 #include "bodies.h"
 #include "contact.h"
+#include "layout.h"
 #include "sim.h"
 
 static int copy_doubles(double **dst, const double *src, size_t n)
@@ -325,8 +326,10 @@ static int internal_energy_numeric(sph2d_sim *s, double *e)
     return rc;
 }
 
-int sph2d_sim_diagnostics(sph2d_sim *s, sph2d_diagnostics *d, sph2d_error *err)
+int sph2d_sim_diagnostics_sized(sph2d_sim *s, sph2d_diagnostics *d, size_t size, sph2d_error *err)
 {
+    if (size != sizeof *d)
+        return sph2d_layout_exact("sph2d_diagnostics", size, sizeof *d, err);
     const sph2d_particles *pa = &s->pa;
     double *e = s->scratch;
     int rc = s->eos_d->internal_energy
@@ -366,8 +369,10 @@ int sph2d_sample_needs_fields(const sph2d_sim *s)
     return need;
 }
 
-int sph2d_sim_bodies(sph2d_sim *s, sph2d_body_sample *out, sph2d_error *err)
+int sph2d_sim_bodies_sized(sph2d_sim *s, sph2d_body_sample *out, size_t size, sph2d_error *err)
 {
+    if (size != sizeof *out)
+        return sph2d_layout_exact("sph2d_body_sample", size, sizeof *out, err);
     int rc = SPH2D_OK;
     for (size_t k = 0; k < s->n_bodies; k++)
         if (s->bodies[k].def.n_outline > 0) { /* an outline reads the pressure field */
@@ -393,8 +398,10 @@ void sph2d_bodies_fill(const sph2d_sim *s, sph2d_body_sample *out)
     }
 }
 
-void sph2d_sim_provenance(const sph2d_sim *s, sph2d_provenance *prov)
+int sph2d_sim_provenance_sized(const sph2d_sim *s, sph2d_provenance *prov, size_t size, sph2d_error *err)
 {
+    if (size != sizeof *prov)
+        return sph2d_layout_exact("sph2d_provenance", size, sizeof *prov, err);
     prov->n_plugins = 0;
     const sph2d_instance *all[] = {s->kernel, s->eos, s->rheology, s->contact};
     for (size_t k = 0; k < 4; k++) {
@@ -408,4 +415,5 @@ void sph2d_sim_provenance(const sph2d_sim *s, sph2d_provenance *prov)
         pp->file = sph2d_instance_file(all[k]);
         pp->params = sph2d_instance_params(all[k]);
     }
+    return SPH2D_OK;
 }
