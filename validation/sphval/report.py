@@ -16,7 +16,7 @@ from typing import Dict, Iterable, List, Optional, Sequence
 
 import pandas as pd
 
-from sphval import __version__, cases, metrics, run as runmod, solver
+from sphval import __version__, cases, known, metrics, run as runmod, solver
 from sphval.errors import InputError
 from sphval.suite import CONVERGENCE_CASES
 
@@ -28,6 +28,7 @@ table{border-collapse:collapse;font-size:.82em;margin:.5em 0 1em}
 td,th{border:1px solid #ccc;padding:.2em .45em;text-align:left;vertical-align:top}
 th{background:#f2f2f2}td.num{text-align:right;font-family:monospace}
 .pass{background:#e4f5e4;color:#155d15;font-weight:bold}.fail{background:#fbe3e3;color:#8b1111;font-weight:bold}
+.known{background:#fdf0d5;color:#7a4b00;font-weight:bold}
 .note{color:#666;font-size:.9em}figure{display:inline-block;margin:.4em;vertical-align:top;max-width:100%}
 figure img{max-width:100%;border:1px solid #ddd}figcaption{font-size:.8em;color:#444;max-width:700px}
 details{margin:.4em 0}summary{cursor:pointer}code{font-size:.95em}
@@ -82,15 +83,21 @@ def _metrics_table(df: pd.DataFrame, with_case: bool = True, details: bool = Tru
         cells = []
         for c in cols:
             if c == "passed":
-                ok = bool(r[c])
-                cells.append(f'<td class="{"pass" if ok else "fail"}">{"pass" if ok else "FAIL"}</td>')
+                ok, why = bool(r[c]), r.get("known", "")
+                if why:  # a known failure (sphval.known): its reason in the cell's title
+                    text = "pass (listed as a known failure)" if ok else "FAIL (known)"
+                    cells.append(f'<td class="known" title="{_e(why)}">{_e(text)}</td>')
+                else:
+                    cells.append(f'<td class="{"pass" if ok else "fail"}">{"pass" if ok else "FAIL"}</td>')
             elif c in ("value", "tolerance"):
                 cells.append(f'<td class="num">{_num(r[c])}</td>')
             else:
                 cells.append(f"<td>{_e(r[c])}</td>")
         if details:
             cells.append(f'<td class="num">{_num(r.get("sim"))}</td><td class="num">{_num(r.get("ref"))}</td>')
-            cells.append(f'<td class="note">{_e(r.get("note", ""))}</td>')
+            why = r.get("known", "")
+            cells.append(f'<td class="note">{_e(r.get("note", ""))}'
+                         + (f'<br><b>Known failure:</b> {_e(why)}' if why else "") + '</td>')
         rows.append("<tr>" + "".join(cells) + "</tr>")
     return f"<table><tr>{head}</tr>{''.join(rows)}</table>"
 
@@ -189,8 +196,8 @@ def write(run_dirs: Optional[Iterable] = None, out_dir="reports/latest") -> str:
     figdir.mkdir(parents=True, exist_ok=True)
 
     headline = _headline(runs)
-    summary = metrics.to_frame([m for r in headline for m in r.metric_rows])
-    summary[metrics.COLUMNS].to_csv(out / "metrics.csv", index=False)
+    summary = known.annotate(metrics.to_frame([m for r in headline for m in r.metric_rows]))
+    summary[metrics.COLUMNS + ["known"]].to_csv(out / "metrics.csv", index=False)
     conv = convergence_table(runs)
     conv.to_csv(out / "convergence.csv", index=False)
 
@@ -202,7 +209,7 @@ def write(run_dirs: Optional[Iterable] = None, out_dir="reports/latest") -> str:
              f"{__version__}; solver {_e(_solver_version())}. Every case against its published curves; "
              "<a href='metrics.csv'>metrics.csv</a>, <a href='convergence.csv'>convergence.csv</a>.</p>",
              "<h2 id='summary'>Summary</h2>",
-             f"<p><b>{n_pass} of {len(summary)} metrics pass.</b> "
+             f"<p><b>{n_pass} of {len(summary)} metrics pass</b>; {_known_summary(summary)} "
              + " ".join(f"<a href='#{_e(r.case)}'>{_e(r.case)}</a>" for r in _unique_cases(runs)) + "</p>",
              _status_list(headline),
              _metrics_table(summary, details=False)]
@@ -237,7 +244,9 @@ def write(run_dirs: Optional[Iterable] = None, out_dir="reports/latest") -> str:
                                      f"({r.variant + ', ' if r.variant else ''}{r.resolution_text}), "
                                      "fluid coloured by pressure, walls grey.", out))
         parts.append("<h3>Metrics</h3>")
-        parts.append(_metrics_table(metrics.to_frame([m for r in crun for m in r.metric_rows]), with_case=False))
+        parts.append(_metrics_table(known.annotate(metrics.to_frame([m for r in crun for m in r.metric_rows])),
+                                    with_case=False))
+        parts.append(_known_list(mod))
         if mod.REFERENCES:
             parts.append("<h3>References</h3><ul>" + "".join(
                 f"<li>[{_e(ref.kind)}] <code>reference_data/{_e(ref.file)}</code>: {_e(ref.publication)}"
@@ -250,6 +259,30 @@ def write(run_dirs: Optional[Iterable] = None, out_dir="reports/latest") -> str:
     index = out / "index.html"
     index.write_text("\n".join(parts), encoding="utf-8")
     return str(index)
+
+
+def _known_summary(summary: pd.DataFrame) -> str:
+    listed = summary["known"] != ""
+    failing = ~summary["passed"].astype(bool)
+    text = (f"{int((failing & listed).sum())} failing rows are known failures (each with its reason and "
+            f"evidence in its case's section), {int((failing & ~listed).sum())} are not.")
+    now = int((~failing & listed).sum())
+    if now:
+        text += f" {now} known failure{'s' if now > 1 else ''} now pass{'' if now > 1 else 'es'}: the list should lose it."
+    return _e(text)
+
+
+def _known_list(mod) -> str:
+    rows = getattr(mod, "KNOWN_FAILURES", ())
+    if not rows:
+        return ""
+    body = "".join(f"<tr><td>{_e(k.resolution)}</td><td>{_e(k.quantity)}</td><td>{_e(k.reference)}</td>"
+                   f"<td>{_e(k.metric)}</td><td>{_e(k.reason)}</td><td class='note'>{_e(k.evidence)}</td></tr>"
+                   for k in rows)
+    return ("<h3>Known failures</h3><p class='note'>Rows that fail for the reason given, shown failing above; "
+            "listed beside the case's tolerances (its KNOWN_FAILURES).</p><table><tr><th>resolution</th>"
+            "<th>quantity</th><th>reference</th><th>metric</th><th>reason</th><th>evidence</th></tr>"
+            f"{body}</table>")
 
 
 def _unique_cases(runs):

@@ -9,40 +9,12 @@ import pathlib
 import pandas as pd
 import pytest
 
-from sphval import metrics, report, run as runmod, suite
+from sphval import known, metrics, report, run as runmod, suite
 
-# Metrics that fail for a reason the report states and docs/validation.md ("Known failures")
-# explains, by resolution: they are tested by a strict xfail, so that the day they pass the
-# list must shrink; nothing may be added to it to hide a regression.
-# (case, quantity prefix, metric)
-PRESSURE_FORCE = "vertical force per metre (pressure integral)"
-WAGNER = "mean F/F_Wagner over 2.5-7.5 ms, less the similarity ratio"
-KNOWN_FAILURES = {
-    # coarse: the impact is not resolved at H/dx = 30 (H2's nrmse too, with the tank corners
-    # filled); with the filter over one acoustic period the first peak's magnitude passes and
-    # its time fails
-    "coarse": {("dam_break_wall", "P1 pressure", "nrmse"), ("dam_break_wall", "P1 pressure", "max_error"),
-               ("dam_break_wall", "P1 pressure", "first peak time (95% reached), sim - exp"),
-               ("dam_break_wall", "H2 height", "nrmse"),
-               # the MLS pressure integral over a wedge's outline: too high and noisy during the
-               # slamming peak below the fine resolution, where it passes (docs/validation.md)
-               ("wedge", PRESSURE_FORCE, "nrmse"), ("wedge", PRESSURE_FORCE, "peak, (sim - exp) / exp"),
-               ("wedge", PRESSURE_FORCE, "peak time, sim - exp"), ("wedge", PRESSURE_FORCE, WAGNER),
-               ("wedge_free_fall", PRESSURE_FORCE, "nrmse"), ("wedge_free_fall", PRESSURE_FORCE, "peak, (sim - ref) / ref"),
-               # breadth/dx = 60: the free fall's velocity and force peak, which pass at 120
-               ("wedge_free_fall", "downward velocity", "nrmse"), ("wedge_free_fall", "downward velocity", "max_error"),
-               ("wedge_free_fall", "vertical force per metre (particles)", "peak, (sim - ref) / ref")},
-    # default: the first peak's time (when 95% of the peak is reached) fails against Buchner
-    # only
-    "default": {("dam_break_wall", "P1 pressure", "first peak time (95% reached), sim - exp"),
-                ("wedge", PRESSURE_FORCE, WAGNER),
-                ("wedge_free_fall", PRESSURE_FORCE, "nrmse"), ("wedge_free_fall", PRESSURE_FORCE, "peak, (sim - ref) / ref")},
-}
-
-
-def _known(row) -> bool:
-    return any(row["case"] == c and str(row["quantity"]).startswith(q) and row["metric"] == m
-               for c, q, m in KNOWN_FAILURES.get(row["resolution"], ()))
+# Metrics that fail for a reason the report states are listed beside their case's tolerances
+# (KNOWN_FAILURES in the case modules, sphval.known), by resolution and exact row: they are
+# tested by a strict xfail, so that the day they pass the list must shrink; nothing may be
+# added to it to hide a regression.
 
 
 def _suite_runs(root: pathlib.Path, resolution: str):
@@ -61,7 +33,7 @@ def coarse_runs(tmp_path_factory):
 def _metrics(runs):
     """All the runs' metrics, and the mask of the known failures' rows."""
     df = pd.concat([r.metrics for r in runs], ignore_index=True)
-    return df, df.apply(_known, axis=1).astype(bool)
+    return df, pd.Series(known.annotate(df)["known"] != "", index=df.index)
 
 
 def _table(runs):
@@ -69,15 +41,15 @@ def _table(runs):
 
 
 def _assert_only_known_failures(runs):
-    df, known = _metrics(runs)
-    bad = df[~df["passed"].astype(bool) & ~known]
+    df, listed = _metrics(runs)
+    bad = df[~df["passed"].astype(bool) & ~listed]
     assert bad.empty, "failing metrics:\n" + _table(runs)
-    return df, known
+    return df, listed
 
 
 def _assert_known_failures_pass(runs):
-    df, known = _metrics(runs)
-    assert df[known]["passed"].astype(bool).all(), _table(runs)
+    df, listed = _metrics(runs)
+    assert df[listed]["passed"].astype(bool).all(), _table(runs)
 
 
 def test_every_case_completes_at_coarse_resolution(coarse_runs):
@@ -92,14 +64,14 @@ def test_every_case_completes_at_coarse_resolution(coarse_runs):
 
 
 def test_coarse_metrics_pass(coarse_runs):
-    df, known = _assert_only_known_failures(coarse_runs)
+    df, listed = _assert_only_known_failures(coarse_runs)
     assert len(df) >= 30
     # the known failures are still measured (a value, not NaN): they are reported, not skipped
-    assert known.sum() >= 2 and df[known]["value"].notna().all()
+    assert listed.sum() >= 2 and df[listed]["value"].notna().all()
 
 
 @pytest.mark.xfail(strict=True, reason="at H/dx = 30 the impact's tongue is two particles thick and the P1 "
-                   "sensor goes into tension: docs/validation.md, Known failures")
+                   "sensor goes into tension: the case modules' KNOWN_FAILURES")
 def test_known_failures_pass_at_coarse_resolution(coarse_runs):
     _assert_known_failures_pass(coarse_runs)
 

@@ -23,6 +23,7 @@ import pandas as pd
 
 from sphval import analysis
 from sphval.cases import common
+from sphval import known
 from sphval.metrics import Tolerance, crossing_time, curve_rows, moving_average, peak, peak_reached, row
 from sphval.params import Param, at_least, positive, within
 from sphval.reference import EXPERIMENT, NUMERICAL, Reference
@@ -145,6 +146,26 @@ TOLERANCES = {
                            "sim - exp): delta-SPH (H/dx = 40, 80, 320) is 0.07-0.12 late against Buchner and "
                            "0.02-0.07 against Zhou"),
 }
+
+# Rows that fail for a stated reason (sphval.known): still measured and shown failing
+KNOWN_FAILURES = (
+    known.rows("default", "P1 pressure p/(rho g H)", [("Buchner 2002 P1", "first peak time (95% reached), sim - exp")],
+               "the simulated first impact loads the wall below the sensor's face: P1 rises to a plateau, "
+               "with no first peak above it, 0.30 late",
+               "at y = 0.16 m De Courcy et al. (2024, CMAME 420, 116700) delta-SPH and TrixiParticles' WCSPH "
+               "(H/dx = 400) read within 0.07 of sph2d at t sqrt(g/H) = 2.8-5.0, where Buchner's P1 is 0.1-0.6 "
+               "higher; Abdolmaleki et al.'s Fluent VOF has no first peak either (docs/validation.md)")
+    + known.rows("coarse", "P1 pressure p/(rho g H)",
+                 [(ref, met) for ref in ("Buchner 2002 P1", "Zhou 1999 P")
+                  for met in ("nrmse", "max_error", "first peak time (95% reached), sim - exp")],
+                 "at H/dx = 30 the tongue reaching the wall is two particles thick and the sensor's particles "
+                 "go into tension before the impact",
+                 "the rows pass at the default resolution (H/dx = 60) but for the peak time above; the "
+                 "published delta-SPH runs (Marrone et al. 2011, reference_data) start at H/dx = 40")
+    + known.rows("coarse", "H2 height h/H", [("Zhou 1999 H2", "nrmse")],
+                 "at H/dx = 30 the returning wave at t sqrt(g/H) > 7 is too thick (0.9 against 0.5)",
+                 "passes at the default resolution; Fluent VOF scores 0.265 against the same curve")
+)
 
 
 def check(params: Mapping) -> List[str]:

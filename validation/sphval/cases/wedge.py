@@ -21,6 +21,7 @@ import pandas as pd
 
 from sphval import casefile, slamming
 from sphval.cases import water_entry
+from sphval import known
 from sphval.metrics import Tolerance, curve_rows, peak, row
 from sphval.reference import EXPERIMENT, Reference
 
@@ -76,6 +77,23 @@ TOLERANCES = {
                               "(sphval.slamming with the measured velocity); the reading error is +-250 N of "
                               "1400-3900 N there"),
 }
+
+# Rows that fail for a stated reason (sphval.known): still measured and shown failing.  The
+# pressure integral reads the MLS pressure 2 h out in the fluid, which the dynamic boundary's
+# gap spoils during the slamming peak; it converges to the particle force with dx (every row
+# passes at breadth/dx = 200).
+_PI_REASON = ("the MLS pressure near the wedge during the slamming peak is 1.5-1.9 times what the particles "
+              "transmit below the fine resolution (the dynamic boundary's fluid-wall gap)")
+_PI_EVIDENCE = ("English et al. (2021, Comput. Part. Mech., doi:10.1007/s40571-021-00403-3): the dynamic "
+                "boundary's gap decreases the accuracy of pressures measured on the boundary; DualSPHysics "
+                "computes body forces from the particle sum only (its wiki, eqs. 36-39)")
+PI = "vertical force per metre (pressure integral)"
+KNOWN_FAILURES = (
+    known.rows("default", PI, [("Wagner 1932 / similarity solution", "mean F/F_Wagner over 2.5-7.5 ms, less the similarity ratio")], _PI_REASON, _PI_EVIDENCE)
+    + known.rows("coarse", PI, [("Zhao 1996 force", "nrmse"), ("Zhao 1996 force", "peak, (sim - exp) / exp"),
+                                ("Zhao 1996 force", "peak time, sim - exp"),
+                                ("Wagner 1932 / similarity solution", "mean F/F_Wagner over 2.5-7.5 ms, less the similarity ratio")], _PI_REASON, _PI_EVIDENCE)
+)
 
 
 def _speed(params) -> float:

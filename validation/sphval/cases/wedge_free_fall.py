@@ -17,6 +17,8 @@ import pandas as pd
 
 from sphval import casefile
 from sphval.cases import water_entry
+from sphval import known
+from sphval.cases import wedge
 from sphval.metrics import Tolerance, curve_rows, peak, row
 from sphval.params import Param, positive
 from sphval.reference import EXPERIMENT, NUMERICAL, Reference
@@ -68,6 +70,22 @@ TOLERANCES = {
                             "spread of the published velocities, plus the peak's sensitivity to resolution in "
                             "Sun et al.'s own runs (dx = 2.5 mm only is published)"),
 }
+
+# Rows that fail for a stated reason (sphval.known): the pressure integral as for the wedge
+# (sphval.cases.wedge), and at breadth/dx = 60 the velocity and the particle force's peak.
+KNOWN_FAILURES = (
+    known.rows("default", wedge.PI, [("Sun 2015 force", "nrmse"), ("Sun 2015 force", "peak, (sim - ref) / ref")],
+               wedge._PI_REASON, wedge._PI_EVIDENCE)
+    + known.rows("coarse", wedge.PI, [("Sun 2015 force", "nrmse"), ("Sun 2015 force", "peak, (sim - ref) / ref")],
+                 wedge._PI_REASON, wedge._PI_EVIDENCE)
+    + known.rows("coarse", "downward velocity", [("Yettou 2006 velocity", "nrmse"), ("Yettou 2006 velocity", "max_error")],
+                 "at breadth/dx = 60 the wedge slows too much (the particle force peaks 23% high)",
+                 "passes at breadth/dx = 120 and 240 (docs/validation.md, the wedges at three resolutions); "
+                 "breadth/dx = 60 is the CI's resolution, below the range any published code reports")
+    + known.rows("coarse", "vertical force per metre (particles)", [("Sun 2015 force", "peak, (sim - ref) / ref")],
+                 "at breadth/dx = 60 the slamming peak is 23% above Sun et al.'s",
+                 "passes at breadth/dx = 120 (+4%) and 240 (-2%)")
+)
 
 
 def check(params: Mapping) -> List[str]:
