@@ -1,4 +1,4 @@
-"""The `sphval` command line: list, build, run, report, report-suite, mutate."""
+"""The `sphval` command line: list, build, run, report, report-suite, nightly, mutate."""
 
 from __future__ import annotations
 
@@ -66,6 +66,21 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--force", action="store_true", help="run sph2d even when the inputs are unchanged")
     s.add_argument("-q", "--quiet", action="store_true", help="no sph2d progress")
     s.add_argument("--strict", action="store_true", help="exit 1 when a metric fails or a run does not complete")
+
+    n = sub.add_parser("nightly", help="the suite, its report, and a comparison with the stored baselines")
+    n.add_argument("-r", "--resolution", default="default", choices=cases.RESOLUTION_NAMES,
+                   help="the suite's resolution (default: %(default)s)")
+    n.add_argument("--cases", nargs="+", metavar="CASE", help="only these cases")
+    n.add_argument("-t", "--threads", type=int, metavar="N", help="sph2d threads per run (default: all cores)")
+    n.add_argument("-s", "--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a parameter in every run (a change to test); repeatable")
+    n.add_argument("--baseline", metavar="DIR", help="the baseline (default: validation/baselines/<resolution>)")
+    n.add_argument("--update-baseline", action="store_true", help="store tonight's runs as the baseline first")
+    n.add_argument("--history", metavar="FILE", help="the history CSV (default: runs/nightly/history.csv)")
+    n.add_argument("-o", "--out", default=str(REPO / "reports" / "nightly"), metavar="DIR",
+                   help="report folder (default: <repo>/reports/nightly)")
+    n.add_argument("--force", action="store_true", help="run sph2d even when the inputs are unchanged")
+    n.add_argument("-q", "--quiet", action="store_true", help="no sph2d progress")
 
     m = sub.add_parser("mutate", help="run damaged copies of a case file: none may crash or hang sph2d")
     m.add_argument("case_file", metavar="CASE.h5", help="the case file to damage")
@@ -168,6 +183,17 @@ def cmd_report_suite(args) -> int:
     return 1 if (args.strict and failed) else 0
 
 
+def cmd_nightly(args) -> int:
+    from sphval import nightly, suite
+
+    sets = parse_sets(args.set)
+    return nightly.run(lambda: suite.run_suite(threads=_threads(args.threads), only=args.cases,
+                                               progress=not args.quiet, force=args.force,
+                                               resolution=args.resolution, sets=sets),
+                       args.resolution, baseline_dir=args.baseline, history=args.history, out_dir=args.out,
+                       update_baseline=args.update_baseline)
+
+
 def cmd_mutate(args) -> int:
     from sphval import mutate
 
@@ -182,7 +208,7 @@ def cmd_mutate(args) -> int:
 
 
 COMMANDS = {"list": cmd_list, "build": cmd_build, "run": cmd_run, "report": cmd_report,
-            "report-suite": cmd_report_suite, "mutate": cmd_mutate}
+            "report-suite": cmd_report_suite, "nightly": cmd_nightly, "mutate": cmd_mutate}
 
 
 def main(argv: Optional[List[str]] = None) -> int:

@@ -12,7 +12,7 @@ import math
 import os
 import pathlib
 import shutil
-from typing import Dict, Iterable, List, Optional, Sequence
+from typing import Callable, Dict, Iterable, List, Optional, Sequence
 
 import pandas as pd
 
@@ -182,9 +182,12 @@ def _snapshot_name(r: runmod.Run) -> str:
     return f"{r.case}_{safe}_snapshots.png"
 
 
-def write(run_dirs: Optional[Iterable] = None, out_dir="reports/latest") -> str:
+def write(run_dirs: Optional[Iterable] = None, out_dir="reports/latest", banner: Optional[str] = None,
+          extra: Optional[Callable[[], str]] = None, alarm: bool = False) -> str:
     """Writes the report of `run_dirs` (every run directory under runs/ when None) into
-    `out_dir`; returns the path of index.html."""
+    `out_dir`; returns the path of index.html.  `banner` is the report's first line (the
+    nightly's verdict, drawn red when `alarm`); `extra()` gives HTML placed after the summary, called once the figure
+    folder is ready."""
     dirs = list(run_dirs) if run_dirs is not None else discover()
     if not dirs:
         raise InputError("no run directories to report on (run `sphval run CASE` or `sphval report-suite`)")
@@ -204,6 +207,7 @@ def write(run_dirs: Optional[Iterable] = None, out_dir="reports/latest") -> str:
     n_pass = int(summary["passed"].astype(bool).sum())
     parts = [f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>sph2d validation report</title>"
              f"<style>{CSS}</style></head><body>",
+             f"<p class='{'fail' if alarm else 'pass'}'>{_e(banner)}</p>" if banner else "",
              "<h1>sph2d validation report</h1>",
              f"<p class='note'>Generated {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M UTC} by sphval "
              f"{__version__}; solver {_e(_solver_version())}. Every case against its published curves; "
@@ -213,6 +217,8 @@ def write(run_dirs: Optional[Iterable] = None, out_dir="reports/latest") -> str:
              + " ".join(f"<a href='#{_e(r.case)}'>{_e(r.case)}</a>" for r in _unique_cases(runs)) + "</p>",
              _status_list(headline),
              _metrics_table(summary, details=False)]
+    if extra is not None:
+        parts.append(extra())
 
     for case_name in [c for c in cases.NAMES if any(r.case == c for r in runs)]:
         mod = cases.get(case_name)

@@ -1,0 +1,338 @@
+"""`sphval nightly`: the suite, its report, and a comparison with the stored baselines.
+
+A baseline (validation/baselines/<resolution>/) is what main gave: every metric row
+(metrics.csv) and every analysed time series, thinned to BASELINE_ROWS rows (series/).  A
+night regresses when
+  - a run that completed in the baseline does not complete;
+  - a metric row moved by more than BAND times its own tolerance without getting closer to
+    zero (every metric is an error or a signed difference: closer to zero is better), or
+    failed where the baseline passed, or became NaN, or is missing;
+  - a series left its band: the RMS of its difference from the baseline's, on the baseline's
+    samples, over the baseline's range, above SERIES_BAND.
+A move beyond the band towards zero is reported as an improvement (update the baseline).
+Each night appends its metric rows, with wall times and the git revision, to a history file;
+the report draws every metric's value over its tolerance night after night.
+"""
+
+from __future__ import annotations
+
+import datetime
+import json
+import math
+import pathlib
+import shutil
+import subprocess
+import time
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+import pandas as pd
+
+from sphval import known, metrics, run as runmod
+from sphval.solver import REPO
+
+BASELINES = REPO / "validation" / "baselines"
+# A metric may move by a quarter of its tolerance before the night says so: the tolerance is
+# the agreement published codes reach (docs/validation.md), so a quarter of it is a change a
+# user of the report would want to know of, and well above what rounding does (the runs are
+# bitwise reproducible on one build, and the two pair-loop builds agree to rounding).
+BAND = 0.25
+# A series may move by 5% of its range (RMS): a quarter of 0.2, the typical RMS tolerance of
+# the curve metrics (0.15-0.30 of the reference's range).
+SERIES_BAND = 0.05
+BASELINE_ROWS = 200
+KEY = ["case", "variant", "resolution", "quantity", "reference", "metric"]
+
+
+def _revision() -> str:
+    try:
+        r = subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short=12", "HEAD"], capture_output=True,
+                           text=True, timeout=10)
+        return r.stdout.strip() or "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def _label(r: runmod.Run) -> str:
+    return r.variant or "-"
+
+
+def _rows(runs: Sequence[runmod.Run]) -> pd.DataFrame:
+    frames = []
+    for r in runs:
+        df = r.metrics.copy()
+        df.insert(1, "variant", _label(r))
+        frames.append(df)
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=KEY)
+
+
+def _numeric(df: pd.DataFrame) -> List[str]:
+    """The series' value columns: numeric, after the first (its abscissa)."""
+    return [c for c in df.columns[1:] if pd.api.types.is_numeric_dtype(df[c])]
+
+
+# ------------------------------------------------------------------ baselines
+
+def write_baseline(runs: Sequence[runmod.Run], directory) -> pathlib.Path:
+    """Stores the runs' metrics, statuses and thinned series as the baseline in `directory`."""
+    d = pathlib.Path(directory)
+    if d.is_dir():
+        shutil.rmtree(d)
+    (d / "series").mkdir(parents=True)
+    _rows(runs).to_csv(d / "metrics.csv", index=False)
+    statuses = {f"{r.case}/{_label(r)}": r.status for r in runs}
+    for r in runs:
+        for name, file in sorted(r.series_files.items()):
+            s = r.series(name)
+            if s is None or s.empty or not _numeric(s):
+                continue
+            step = max(1, math.ceil(len(s) / BASELINE_ROWS))
+            out = d / "series" / r.case / _label(r)
+            out.mkdir(parents=True, exist_ok=True)
+            s.iloc[::step][[s.columns[0]] + _numeric(s)].to_csv(out / file, index=False, float_format="%.9g")
+    info = dict(git_revision=_revision(), written_utc=f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%dT%H:%MZ}",
+                runs=statuses, band=BAND, series_band=SERIES_BAND)
+    (d / "baseline.json").write_text(json.dumps(info, indent=1, sort_keys=True))
+    return d
+
+
+@dataclass
+class Comparison:
+    """What a night found against its baseline."""
+
+    baseline: Dict[str, object]
+    metrics: pd.DataFrame  # KEY + baseline, value, tolerance, band, verdict
+    series: pd.DataFrame   # case, variant, file, column, nrmse, band, verdict
+    runs: List[Tuple[str, str, str]] = field(default_factory=list)  # (run, baseline status, status) changed
+
+    def regressions(self) -> List[str]:
+        out = [f"{run}: {now} (baseline: {then})" for run, then, now in self.runs]
+        for _, m in self.metrics[self.metrics["verdict"].str.startswith("regressed")].iterrows():
+            out.append(f"{m['case']} {m['variant']} {m['quantity']} vs {m['reference']}, {m['metric']}: "
+                       f"{_fmt(m['baseline'])} -> {_fmt(m['value'])} ({m['verdict']}, band {_fmt(m['band'])})")
+        for _, s in self.series[self.series["verdict"] == "regressed"].iterrows():
+            out.append(f"{s['case']} {s['variant']} series {s['file']}:{s['column']} moved by "
+                       f"{_fmt(s['nrmse'])} of its range (band {SERIES_BAND:g})")
+        return out
+
+    def improvements(self) -> List[str]:
+        imp = self.metrics[self.metrics["verdict"] == "improved"]
+        return [f"{m['case']} {m['variant']} {m['quantity']} vs {m['reference']}, {m['metric']}: "
+                f"{_fmt(m['baseline'])} -> {_fmt(m['value'])}" for _, m in imp.iterrows()]
+
+
+def _fmt(v) -> str:
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        return str(v)
+    return f"{f:.4g}" if math.isfinite(f) else str(f)
+
+
+def _verdict(base: float, value: float, tol: float, base_passed: bool, passed: bool) -> str:
+    if not math.isfinite(value):
+        return "unchanged" if not math.isfinite(base) else "regressed: NaN"
+    if base_passed and not passed:
+        return "regressed: fails"
+    if not math.isfinite(base):
+        return "new"
+    band = BAND * tol
+    if abs(value - base) <= band:
+        return "unchanged"
+    return "improved" if abs(value) < abs(base) else "regressed"
+
+
+def compare(runs: Sequence[runmod.Run], directory) -> Comparison:
+    """The runs against the baseline in `directory` (missing: InputError from the caller)."""
+    d = pathlib.Path(directory)
+    info = json.loads((d / "baseline.json").read_text())
+    base = pd.read_csv(d / "metrics.csv", keep_default_na=False, na_values=[""])
+    base["variant"] = base["variant"].astype(str)
+    now = _rows(runs)
+    done = {f"{r.case}/{_label(r)}" for r in runs}
+    base = base[[f"{c}/{v}" in done for c, v in zip(base["case"], base["variant"])]]  # tonight's runs only
+    merged = base.merge(now, on=KEY, how="outer", suffixes=("_base", ""), indicator=True)
+    verdicts, bands = [], []
+    for _, m in merged.iterrows():
+        tol = m["tolerance"] if m["_merge"] != "left_only" else m["tolerance_base"]
+        bands.append(BAND * float(tol))
+        if m["_merge"] == "left_only":
+            verdicts.append("regressed: missing")
+        elif m["_merge"] == "right_only":
+            verdicts.append("new")
+        else:
+            verdicts.append(_verdict(float(m["value_base"]), float(m["value"]), float(tol),
+                                     bool(m["passed_base"]), bool(m["passed"])))
+    out = merged[KEY].copy()
+    out["baseline"] = merged["value_base"]
+    out["value"] = merged["value"]
+    out["tolerance"] = merged["tolerance"].fillna(merged["tolerance_base"])
+    out["band"] = bands
+    out["verdict"] = verdicts
+    changed = [(f"{r.case}/{_label(r)}", info["runs"][f"{r.case}/{_label(r)}"], r.status) for r in runs
+               if info["runs"].get(f"{r.case}/{_label(r)}") == "completed" and r.status != "completed"]
+    return Comparison(info, out, _compare_series(runs, d / "series"), changed)
+
+
+def _series_nrmse(base: pd.DataFrame, now: pd.DataFrame, column: str) -> float:
+    x0, xb = now.columns[0], base.columns[0]
+    b = base[column].to_numpy(float)
+    if column not in now.columns:
+        return math.inf
+    xn, yn = now[x0].to_numpy(float), now[column].to_numpy(float)
+    if len(xn) > 1 and np.all(np.diff(xn) > 0):
+        # on the baseline's samples within tonight's span (the sample times follow the time
+        # step, so the last ones differ by a step); a series that ends early leaves its band
+        x = base[xb].to_numpy(float)
+        inside = (x >= xn[0]) & (x <= xn[-1])
+        if inside.sum() < 0.95 * len(x):
+            return math.inf
+        b = np.where(inside, b, np.nan)
+        y = np.interp(x, xn, yn)
+    else:  # not a function of its abscissa: the rows the baseline kept
+        y = yn[::max(1, math.ceil(len(yn) / BASELINE_ROWS))]
+        if len(y) != len(b):
+            return math.inf
+    ok = np.isfinite(b)
+    if not ok.any():
+        return 0.0
+    if not np.isfinite(y[ok]).all():
+        return math.inf
+    scale = float(np.ptp(b[ok])) or float(np.max(np.abs(b[ok]))) or 1.0
+    return float(np.sqrt(np.mean((y[ok] - b[ok]) ** 2)) / scale)
+
+
+def _compare_series(runs: Sequence[runmod.Run], root: pathlib.Path) -> pd.DataFrame:
+    rows = []
+    for r in runs:
+        d = root / r.case / _label(r)
+        if not d.is_dir() or not r.ok:
+            continue
+        files = {f: n for n, f in r.series_files.items()}
+        for f in sorted(d.glob("*.csv")):
+            base = pd.read_csv(f)
+            now = r.series(files[f.name]) if f.name in files else None
+            for c in _numeric(base):
+                e = math.inf if now is None else _series_nrmse(base, now, c)
+                rows.append(dict(case=r.case, variant=_label(r), file=f.name, column=c, nrmse=e, band=SERIES_BAND,
+                                 verdict="regressed" if not e <= SERIES_BAND else "unchanged"))
+    return pd.DataFrame(rows, columns=["case", "variant", "file", "column", "nrmse", "band", "verdict"])
+
+
+# ------------------------------------------------------------------ history and trend
+
+def append_history(runs: Sequence[runmod.Run], path, revision: str, wall_s: float) -> pd.DataFrame:
+    """Appends one row per metric of tonight's runs to the history CSV; returns the whole history."""
+    p = pathlib.Path(path)
+    df = known.annotate(_rows(runs))
+    walls = {(r.case, _label(r)): r.provenance.get("wall_time_s") for r in runs}
+    df["run_wall_s"] = [walls.get((c, v)) for c, v in zip(df["case"], df["variant"])]
+    df.insert(0, "git_revision", revision)
+    df.insert(0, "night_utc", f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%dT%H:%M:%SZ}")
+    df["nightly_wall_s"] = wall_s
+    cols = ["night_utc", "git_revision"] + KEY + ["value", "tolerance", "passed", "known", "run_wall_s",
+                                                  "nightly_wall_s"]
+    df = df[cols]
+    p.parent.mkdir(parents=True, exist_ok=True)
+    df.to_csv(p, mode="a", header=not p.is_file(), index=False)
+    return pd.read_csv(p, keep_default_na=False, na_values=[""])
+
+
+def trend_figures(history: pd.DataFrame, outdir) -> List[Tuple[str, str]]:
+    """One figure per case: |value| / tolerance of each metric row, night after night."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = []
+    nights = list(dict.fromkeys(history["night_utc"]))
+    for case, h in history.groupby("case", sort=False):
+        fig, ax = plt.subplots(figsize=(8, 3.6))
+        for key, g in h.groupby(["variant", "quantity", "reference", "metric"], sort=False):
+            x = [nights.index(n) for n in g["night_utc"]]
+            y = np.abs(g["value"].to_numpy(float)) / g["tolerance"].to_numpy(float)
+            ax.plot(x, y, marker="o", ms=3, lw=1)
+        ax.axhline(1.0, color="k", lw=1, ls="--")
+        ax.set_xticks(range(len(nights)))
+        revs = dict(zip(history["night_utc"], history["git_revision"]))
+        ax.set_xticklabels([f"{n[:10]}\n{revs[n][:7]}" for n in nights], fontsize=7)
+        ax.set_ylabel("|metric| / tolerance")
+        ax.set_title(f"{case}: every metric row, night after night (above 1: fails)", fontsize=9)
+        fig.tight_layout()
+        path = pathlib.Path(outdir) / f"trend_{case}.png"
+        fig.savefig(path, dpi=90)
+        plt.close(fig)
+        out.append((str(path), f"{case}: each metric row's |value| over its tolerance per night (git revision "
+                               "under the date); the dashed line is the tolerance."))
+    return out
+
+
+def summary_html(cmp: Optional[Comparison], regressions: List[str], passing_known: pd.DataFrame) -> str:
+    """The nightly section of the report: what regressed, what improved, the known failures that pass."""
+    from sphval.report import _e
+
+    parts = ["<h2 id='nightly'>Nightly comparison</h2>"]
+    if cmp is None:
+        parts.append("<p>No baseline to compare with (write one with <code>sphval nightly --update-baseline</code>).</p>")
+        return "".join(parts)
+    parts.append(f"<p class='note'>Baseline of git {_e(cmp.baseline.get('git_revision'))}, written "
+                 f"{_e(cmp.baseline.get('written_utc'))}; a metric regresses when it moves by more than {BAND:g} "
+                 f"of its tolerance away from zero or starts to fail, a series when it moves by more than "
+                 f"{SERIES_BAND:g} of its range (RMS).</p>")
+    for title, items in (("Regressions", regressions), ("Improvements (update the baseline)", cmp.improvements())):
+        parts.append(f"<h3>{title}: {len(items)}</h3>")
+        if items:
+            parts.append("<ul>" + "".join(f"<li>{_e(i)}</li>" for i in items) + "</ul>")
+    if not passing_known.empty:
+        parts.append("<h3>Known failures that pass now</h3><ul>" + "".join(
+            f"<li>{_e(r['case'])} {_e(r['quantity'])} vs {_e(r['reference'])}, {_e(r['metric'])}</li>"
+            for _, r in passing_known.iterrows()) + "</ul>")
+    return "".join(parts)
+
+
+def headline(regressions: List[str], cmp: Optional[Comparison], slowest: str, wall_s: float) -> str:
+    """The report's first line."""
+    if cmp is None:
+        what = "no baseline to compare with"
+    elif regressions:
+        what = f"{len(regressions)} regression{'s' if len(regressions) > 1 else ''}: " + "; ".join(regressions[:5]) \
+            + (" ..." if len(regressions) > 5 else "")
+    else:
+        what = f"no regression against the baseline of git {cmp.baseline.get('git_revision')}"
+    return f"Nightly {datetime.date.today():%Y-%m-%d}: {what}. {wall_s:.0f} s in all; slowest run {slowest}."
+
+
+def run(runs_fn, resolution: str, baseline_dir=None, history=None, out_dir=None, update_baseline: bool = False) -> int:
+    """The nightly: runs_fn() gives the suite's runs; then the comparison, history, report."""
+    from sphval import report
+
+    t0 = time.time()
+    runs = runs_fn()
+    wall = time.time() - t0
+    bdir = pathlib.Path(baseline_dir) if baseline_dir else BASELINES / resolution
+    hist_path = pathlib.Path(history) if history else runmod.runs_root() / "nightly" / "history.csv"
+    out = pathlib.Path(out_dir) if out_dir else REPO / "reports" / "nightly"
+    slow = max(runs, key=lambda r: r.provenance.get("wall_time_s") or 0.0)
+    slowest = f"{slow.case} {slow.variant} ({_fmt(slow.provenance.get('wall_time_s'))} s of solver)".replace("  ", " ")
+    if update_baseline:
+        write_baseline(runs, bdir)
+        print(f"baseline written: {bdir}")
+    cmp = compare(runs, bdir) if (bdir / "baseline.json").is_file() else None
+    regressions = cmp.regressions() if cmp else []
+    hist = append_history(runs, hist_path, _revision(), wall)
+    line = headline(regressions, cmp, slowest, time.time() - t0)
+    all_rows = pd.concat([r.metrics for r in runs], ignore_index=True)
+    figdir = out / "figures"
+    index = report.write([r.dir for r in runs], out, banner=line, alarm=bool(regressions),
+                         extra=lambda: summary_html(cmp, regressions, known.passing_known(all_rows))
+                         + "<h2 id='trend'>Trend</h2>" + "".join(
+                             report._figure(p, c, out) for p, c in trend_figures(hist, figdir)))
+    if cmp is not None:
+        cmp.metrics.to_csv(out / "nightly_metrics.csv", index=False)
+        cmp.series.to_csv(out / "nightly_series.csv", index=False)
+    print(line)
+    for item in regressions:
+        print(f"  regressed: {item}")
+    print(f"report: {index}; history: {hist_path}")
+    return 1 if regressions else 0
