@@ -5,6 +5,7 @@
 #   make test      every CMocka and pytest test     (SANITIZE=1: under ASan + UBSan), then
 #                  test-oom: an allocation failure at each allocation of three small runs
 #   make report    the validation suite at default resolution -> reports/latest/
+#   make nightly   the same, compared with the stored baselines (exit 1 on regression) -> reports/nightly/
 #   make bench     the dam-break benchmark -> build/bench/bench.csv
 #   make bench-compare [REV=HEAD~1] [ROUNDS=2] [WORK=1e7] [ARGS=...]   this tree against a
 #                  baseline commit, as ratios
@@ -52,7 +53,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 DEPS_STAMP := $(VENV)/.sph2d-deps
 
-.PHONY: all deps apt-deps build-all test test-c test-py test-oom test-ci-san report bench bench-compare install clean lib cli plugins fuzz
+.PHONY: all deps apt-deps build-all test test-c test-py test-oom test-ci-san report nightly bench bench-compare install clean lib cli plugins fuzz
 
 all: $(DEPS_STAMP)
 	@$(MAKE) --no-print-directory build-all
@@ -243,6 +244,14 @@ test-ci-san: $(DEPS_STAMP)
 report: $(DEPS_STAMP)
 	@$(MAKE) --no-print-directory build-all
 	SPH2D_BUILD=$(abspath $(BUILD)) $(VENV)/bin/sphval report-suite --threads $(THREADS) --out reports/latest
+
+# Every case at its default resolution, the report, and the comparison with the baselines in
+# validation/baselines/ (exit 1 on a regression); history in runs/nightly/history.csv.
+# NIGHTLY_ARGS=--update-baseline stores tonight's runs as the baseline (after an intended change).
+NIGHTLY_ARGS ?=
+nightly: $(DEPS_STAMP)
+	@$(MAKE) --no-print-directory build-all
+	SPH2D_BUILD=$(abspath $(BUILD)) $(VENV)/bin/sphval nightly --threads $(THREADS) --quiet --out reports/nightly $(NIGHTLY_ARGS)
 
 $(BENCH_BIN): core/bench/bench.c $(LIB) $(HEADERS)
 	@mkdir -p $(dir $@)

@@ -1,4 +1,4 @@
-"""The `sphval` command line: list, build, run, report, report-suite, nightly, mutate."""
+"""The `sphval` command line: list, build, run, report, report-suite, nightly, verify-plugin, mutate."""
 
 from __future__ import annotations
 
@@ -81,6 +81,21 @@ def _parser() -> argparse.ArgumentParser:
                    help="report folder (default: <repo>/reports/nightly)")
     n.add_argument("--force", action="store_true", help="run sph2d even when the inputs are unchanged")
     n.add_argument("-q", "--quiet", action="store_true", help="no sph2d progress")
+
+    v = sub.add_parser("verify-plugin", help="a plugin's conformance checks, then the cases with it against the default")
+    v.add_argument("plugin", metavar="PATH.so", help="the plugin's shared object")
+    v.add_argument("--id", help="the plugin of the object to verify, when it holds several")
+    v.add_argument("--cases", nargs="+", metavar="CASE", help="only these cases (default: every case of its kind)")
+    v.add_argument("-r", "--resolution", default="default", choices=cases.RESOLUTION_NAMES,
+                   help="the cases' resolution (default: %(default)s)")
+    v.add_argument("-s", "--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="a parameter of the plugin, for the checks and the cases; repeatable")
+    v.add_argument("-t", "--threads", type=int, metavar="N", help="sph2d threads per run (default: all cores)")
+    v.add_argument("--timeout", type=float, default=60.0, help="seconds for the conformance checks (default: %(default)s)")
+    v.add_argument("--no-cases", action="store_true", help="the conformance checks only")
+    v.add_argument("-o", "--out", default=str(REPO / "reports" / "verify"), metavar="DIR",
+                   help="report folder (default: <repo>/reports/verify)")
+    v.add_argument("-q", "--quiet", action="store_true", help="no sph2d progress")
 
     m = sub.add_parser("mutate", help="run damaged copies of a case file: none may crash or hang sph2d")
     m.add_argument("case_file", metavar="CASE.h5", help="the case file to damage")
@@ -194,6 +209,20 @@ def cmd_nightly(args) -> int:
                        update_baseline=args.update_baseline)
 
 
+def cmd_verify_plugin(args) -> int:
+    from sphval import verify
+
+    if args.timeout <= 0:
+        raise InputError(f"--timeout {args.timeout:g}: expected a positive number of seconds")
+    code, verdict, index = verify.verify(args.plugin, args.cases, args.resolution, args.out,
+                                         threads=_threads(args.threads), sets=parse_sets(args.set),
+                                         plugin_id=args.id, timeout=args.timeout, with_cases=not args.no_cases,
+                                         progress=not args.quiet)
+    print(verdict)
+    print(f"report: {index}")
+    return code
+
+
 def cmd_mutate(args) -> int:
     from sphval import mutate
 
@@ -208,7 +237,8 @@ def cmd_mutate(args) -> int:
 
 
 COMMANDS = {"list": cmd_list, "build": cmd_build, "run": cmd_run, "report": cmd_report,
-            "report-suite": cmd_report_suite, "nightly": cmd_nightly, "mutate": cmd_mutate}
+            "report-suite": cmd_report_suite, "nightly": cmd_nightly,
+            "verify-plugin": cmd_verify_plugin, "mutate": cmd_mutate}
 
 
 def main(argv: Optional[List[str]] = None) -> int:

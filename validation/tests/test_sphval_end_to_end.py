@@ -113,14 +113,16 @@ def test_report_renders_offline_and_matches_metrics_csv(coarse_runs, tmp_path):
     index = pathlib.Path(report.write([r.dir for r in coarse_runs], tmp_path / "report"))
     assert index.is_file()
     page = _Page()
-    page.feed(index.read_text())
+    text = index.read_text()
+    page.feed(text)
     assert len(page.srcs) >= 10
     for src in page.srcs + page.hrefs:
         assert not src.startswith(("http:", "https:", "//", "/")), src  # relative: opens offline
         if src and not src.startswith("#"):
             assert (index.parent / src).is_file(), src
     csv = pd.read_csv(index.parent / "metrics.csv")
-    assert list(csv.columns) == metrics.COLUMNS
+    csv["known"] = csv["known"].fillna("")
+    assert list(csv.columns) == metrics.COLUMNS + ["known"]
     assert len(csv) == sum(len(r.metrics) for r in coarse_runs)
     # the summary table (the first with a `passed` column) is metrics.csv, row for row
     summary = next(t for t in page.tables if t and "passed" in t[0])
@@ -130,11 +132,47 @@ def test_report_renders_offline_and_matches_metrics_csv(coarse_runs, tmp_path):
     for cells, (_, row) in zip(body, csv.iterrows()):
         got = dict(zip(head, cells))
         assert got["case"] == row["case"] and got["metric"] == row["metric"] and got["quantity"] == row["quantity"]
-        assert got["passed"] == ("pass" if row["passed"] else "FAIL")
+        if row["known"]:  # a known failure: marked, its reason in the case's list
+            assert got["passed"] == ("pass (listed as a known failure)" if row["passed"] else "FAIL (known)")
+            assert html.escape(row["known"]) in text
+        else:
+            assert got["passed"] == ("pass" if row["passed"] else "FAIL")
         assert float(got["value"]) == pytest.approx(row["value"], rel=1e-3, abs=1e-12)
-    text = index.read_text()
     for words in ("Convergence", "Provenance", "particles", "wall time", "git", "wendland 1.0.0"):
         assert words in text, words
+
+
+def test_nightly_flags_an_injected_regression_and_passes_unchanged_runs(coarse_runs, tmp_path):
+    """The coarse dam breaks as the baseline; the same runs pass; one run with the artificial
+    viscosity 25 times its default (a perturbed plugin parameter) is flagged, and the report's
+    first line says what regressed."""
+    from sphval import nightly
+
+    base_runs = [r for r in coarse_runs if r.case == "dam_break"]
+    assert len(base_runs) == 2
+    nightly.write_baseline(base_runs, tmp_path / "baseline")
+    hist = tmp_path / "history.csv"
+    args = dict(baseline_dir=tmp_path / "baseline", history=hist, out_dir=tmp_path / "report")
+    assert nightly.run(lambda: base_runs, "coarse", **args) == 0
+    first = (tmp_path / "report" / "index.html").read_text().split("<body>", 1)[1]
+    assert first.lstrip().startswith("<p class='pass'>Nightly") and "no regression" in first[:300]
+
+    case, label, sets = suite.entries(["dam_break"])[0]
+    bad = runmod.execute(case, "coarse", {**sets, "rheology.alpha": "0.5"}, threads=2, out_dir=tmp_path / "bad",
+                         progress=False)
+    bad.variant = label
+    cmp = nightly.compare([bad] + base_runs[1:], tmp_path / "baseline")
+    flagged = cmp.metrics[cmp.metrics["verdict"].str.startswith("regressed")]
+    assert len(flagged) >= 2 and set(flagged["variant"]) == {label}, cmp.metrics.to_string()
+    assert (cmp.series["verdict"] == "regressed").any()
+    assert nightly.run(lambda: [bad] + base_runs[1:], "coarse", **args) == 1
+    first = (tmp_path / "report" / "index.html").read_text().split("<body>", 1)[1]
+    assert first.lstrip().startswith("<p class='fail'>Nightly") and "regression" in first[:300]
+    assert "dam_break" in first[:600]
+    # two nights in the history, and their trend drawn
+    h = pd.read_csv(hist)
+    assert h["night_utc"].nunique() >= 1 and len(h) == 2 * sum(len(r.metrics) for r in base_runs)
+    assert (tmp_path / "report" / "figures" / "trend_dam_break.png").is_file()
 
 
 @pytest.fixture(scope="session")
