@@ -22,7 +22,8 @@ from typing import Dict, List, Optional, Sequence
 import pandas as pd
 
 from sphval import cases, known, metrics, run as runmod, solver, suite
-from sphval.errors import InputError
+from sphval.cases import common
+from sphval.errors import InputError, SphvalError
 
 # which suite cases a plugin of each kind takes part in: every case has a kernel, an EOS and a
 # rheology; only the cylinder has solid-solid contact
@@ -66,11 +67,41 @@ def _last_check(stderr: str) -> str:
     return checks[-1] if checks else "(loading)"
 
 
+def case_parameters(kind: str) -> Dict[str, float]:
+    """The standard parameters the cases give a plugin of `kind` (a case sets them, so a plugin
+    may require them): the checks use the dam break on a wall's (an EOS: rho0 and c0) and the
+    cylinder's (a contact law: restitution, friction; stiffness, damping, mu) at their defaults."""
+    if kind == "eos":
+        p, _ = cases.resolve(cases.get("dam_break_wall"), "default", {})
+        return {"rho0": float(p["rho0"]), "c0": common.sound_speed(p, float(p["H"]))}
+    if kind == "contact":
+        cyl = cases.get("cylinder_in_tank")
+        p, _ = cases.resolve(cyl, "default", {})
+        return dict(cyl.contact_parameters(p))
+    return {}
+
+
+def _declared(path: str, plugin_id: Optional[str]) -> Dict[str, Dict[str, str]]:
+    """{kind: parameter names} of the plugins in the object at `path`, as sph2d lists them."""
+    try:
+        found = solver.plugins(str(pathlib.Path(path).resolve().parent))
+    except SphvalError:
+        return {}
+    own = [p for p in found if p.file and os.path.realpath(p.file) == os.path.realpath(path)
+           and (plugin_id is None or p.id == plugin_id)]
+    return {p.kind: p.params for p in own}
+
+
 def conformance(path: str, sets: Optional[Dict[str, str]] = None, plugin_id: Optional[str] = None,
                 timeout: float = 60.0) -> Conformance:
-    """Runs the conformance checks of the object at `path` in a child process."""
+    """Runs the conformance checks of the object at `path` in a child process, with the
+    standard parameters the cases would give it (case_parameters) that it declares, then `sets`."""
     if not os.path.isfile(path):
         raise InputError(f"{path}: no such plugin file")
+    given: Dict[str, str] = {}
+    for kind, names in _declared(path, plugin_id).items():
+        given.update({k: repr(v) for k, v in case_parameters(kind).items() if k in names})
+    sets = {**given, **(sets or {})}
     cmd = [solver.executable(), "check-plugin", os.path.abspath(path)]
     if plugin_id:
         cmd += ["--id", plugin_id]
@@ -117,8 +148,8 @@ class CaseComparison:
         m = a.merge(b, on=KEY, how="outer", suffixes=("_default", "_plugin"))
         m["tolerance"] = m["tolerance_default"].fillna(m["tolerance_plugin"])
         m["delta"] = m["value_plugin"] - m["value_default"]
-        pd_ = m["passed_default"].fillna(False).astype(bool)
-        pp = m["passed_plugin"].fillna(False).astype(bool)
+        pd_ = m["passed_default"].eq(True)  # NaN (no such row) counts as not passing
+        pp = m["passed_plugin"].eq(True)
         m["verdict"] = ["newly failing" if d and not p else ("newly passing" if p and not d else
                                                               ("pass" if p else "fails with both"))
                         for d, p in zip(pd_, pp)]
