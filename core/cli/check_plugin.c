@@ -63,8 +63,9 @@ static void csv_field(const char *s)
 void conform_row(conform_ctx *c, const char *check, double value, double tolerance, int outcome,
                  const char *detail)
 {
-    c->checks++;
+    c->passed += outcome == CONFORM_PASS;
     c->failed += outcome == CONFORM_FAIL;
+    c->na += outcome == CONFORM_NA;
     printf("%s,%s,%s,", c->kind, c->id, check);
     if (outcome == CONFORM_NA)
         printf(",,,");
@@ -242,7 +243,7 @@ static int check_one(options *o, sph2d_registry *r, const sph2d_plugin_info *p, 
     if (!o->header)
         printf("kind,id,check,value,tolerance,passed,detail\n");
     o->header = 1;
-    conform_ctx c = {inst, sph2d_kind_name((int)p->kind), p->id, o->quiet, 0, 0};
+    conform_ctx c = {inst, sph2d_kind_name((int)p->kind), p->id, o->quiet, 0, 0, 0};
     switch (p->kind) {
     case SPH2D_KIND_KERNEL: conform_kernel(&c); break;
     case SPH2D_KIND_EOS: conform_eos(&c); break;
@@ -250,7 +251,8 @@ static int check_one(options *o, sph2d_registry *r, const sph2d_plugin_info *p, 
     default: conform_contact(&c); break; /* the loader accepts no other kind */
     }
     if (!o->quiet)
-        fprintf(stderr, "sph2d: %s '%s': %d checks, %d failed\n", c.kind, c.id, c.checks, c.failed);
+        fprintf(stderr, "sph2d: %s '%s': %d checks passed, %d failed, %d not applicable\n", c.kind,
+                c.id, c.passed, c.failed, c.na);
     *failed += c.failed;
     sph2d_instance_free(inst);
     return 0;

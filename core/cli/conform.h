@@ -14,8 +14,7 @@ typedef struct conform_ctx {
     const char *kind; /* "kernel", "eos", "rheology", "contact" */
     const char *id;
     int quiet;        /* no human-readable line on stderr for a failed check */
-    int failed;       /* checks that failed so far */
-    int checks;       /* checks run so far */
+    int passed, failed, na; /* rows so far: passed, failed, not applicable */
 } conform_ctx;
 
 /* A check's outcome for conform_row(). */
