@@ -58,6 +58,11 @@ def _label(r: runmod.Run) -> str:
     return r.variant or "-"
 
 
+def _run_key(r: runmod.Run) -> str:
+    """A run of the suite: case, resolution and variant (the convergence cases run twice)."""
+    return f"{r.case}/{r.resolution}/{_label(r)}"
+
+
 def _rows(runs: Sequence[runmod.Run]) -> pd.DataFrame:
     frames = []
     for r in runs:
@@ -81,14 +86,14 @@ def write_baseline(runs: Sequence[runmod.Run], directory) -> pathlib.Path:
         shutil.rmtree(d)
     (d / "series").mkdir(parents=True)
     _rows(runs).to_csv(d / "metrics.csv", index=False)
-    statuses = {f"{r.case}/{_label(r)}": r.status for r in runs}
+    statuses = {_run_key(r): r.status for r in runs}
     for r in runs:
         for name, file in sorted(r.series_files.items()):
             s = r.series(name)
             if s is None or s.empty or not _numeric(s):
                 continue
             step = max(1, math.ceil(len(s) / BASELINE_ROWS))
-            out = d / "series" / r.case / _label(r)
+            out = d / "series" / _run_key(r)
             out.mkdir(parents=True, exist_ok=True)
             s.iloc[::step][[s.columns[0]] + _numeric(s)].to_csv(out / file, index=False, float_format="%.9g")
     info = dict(git_revision=_revision(), written_utc=f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%dT%H:%MZ}",
@@ -103,22 +108,22 @@ class Comparison:
 
     baseline: Dict[str, object]
     metrics: pd.DataFrame  # KEY + baseline, value, tolerance, band, verdict
-    series: pd.DataFrame   # case, variant, file, column, nrmse, band, verdict
+    series: pd.DataFrame   # case, resolution, variant, file, column, nrmse, band, verdict
     runs: List[Tuple[str, str, str]] = field(default_factory=list)  # (run, baseline status, status) changed
 
     def regressions(self) -> List[str]:
         out = [f"{run}: {now} (baseline: {then})" for run, then, now in self.runs]
         for _, m in self.metrics[self.metrics["verdict"].str.startswith("regressed")].iterrows():
-            out.append(f"{m['case']} {m['variant']} {m['quantity']} vs {m['reference']}, {m['metric']}: "
+            out.append(f"{m['case']} {m['variant']} {m['resolution']} {m['quantity']} vs {m['reference']}, {m['metric']}: "
                        f"{_fmt(m['baseline'])} -> {_fmt(m['value'])} ({m['verdict']}, band {_fmt(m['band'])})")
         for _, s in self.series[self.series["verdict"] == "regressed"].iterrows():
-            out.append(f"{s['case']} {s['variant']} series {s['file']}:{s['column']} moved by "
+            out.append(f"{s['case']} {s['variant']} {s['resolution']} series {s['file']}:{s['column']} moved by "
                        f"{_fmt(s['nrmse'])} of its range (band {SERIES_BAND:g})")
         return out
 
     def improvements(self) -> List[str]:
         imp = self.metrics[self.metrics["verdict"] == "improved"]
-        return [f"{m['case']} {m['variant']} {m['quantity']} vs {m['reference']}, {m['metric']}: "
+        return [f"{m['case']} {m['variant']} {m['resolution']} {m['quantity']} vs {m['reference']}, {m['metric']}: "
                 f"{_fmt(m['baseline'])} -> {_fmt(m['value'])}" for _, m in imp.iterrows()]
 
 
@@ -150,8 +155,8 @@ def compare(runs: Sequence[runmod.Run], directory) -> Comparison:
     base = pd.read_csv(d / "metrics.csv", keep_default_na=False, na_values=[""])
     base["variant"] = base["variant"].astype(str)
     now = _rows(runs)
-    done = {f"{r.case}/{_label(r)}" for r in runs}
-    base = base[[f"{c}/{v}" in done for c, v in zip(base["case"], base["variant"])]]  # tonight's runs only
+    done = {_run_key(r) for r in runs}
+    base = base[[f"{c}/{res}/{v}" in done for c, res, v in zip(base["case"], base["resolution"], base["variant"])]]
     merged = base.merge(now, on=KEY, how="outer", suffixes=("_base", ""), indicator=True)
     verdicts, bands = [], []
     for _, m in merged.iterrows():
@@ -170,9 +175,20 @@ def compare(runs: Sequence[runmod.Run], directory) -> Comparison:
     out["tolerance"] = merged["tolerance"].fillna(merged["tolerance_base"])
     out["band"] = bands
     out["verdict"] = verdicts
-    changed = [(f"{r.case}/{_label(r)}", info["runs"][f"{r.case}/{_label(r)}"], r.status) for r in runs
-               if info["runs"].get(f"{r.case}/{_label(r)}") == "completed" and r.status != "completed"]
+    changed = [(_run_key(r), info["runs"][_run_key(r)], r.status) for r in runs
+               if info["runs"].get(_run_key(r)) == "completed" and r.status != "completed"]
     return Comparison(info, out, _compare_series(runs, d / "series"), changed)
+
+
+def _at(x: np.ndarray, xn: np.ndarray, yn: np.ndarray) -> np.ndarray:
+    """yn(xn) at x: the samples themselves where x holds sample times of xn (the baseline's
+    thinned rows of the same times: NaN stays NaN), else linear between finite samples."""
+    j = np.clip(np.searchsorted(xn, x), 1, len(xn) - 1)
+    j = np.where(np.abs(xn[j - 1] - x) < np.abs(xn[j] - x), j - 1, j)  # the nearest sample
+    if np.allclose(xn[j], x, rtol=1e-8, atol=1e-12):
+        return yn[j]
+    m = np.isfinite(yn)
+    return np.interp(x, xn[m], yn[m]) if m.sum() > 1 else np.full_like(x, np.nan)
 
 
 def _series_nrmse(base: pd.DataFrame, now: pd.DataFrame, column: str) -> float:
@@ -180,25 +196,27 @@ def _series_nrmse(base: pd.DataFrame, now: pd.DataFrame, column: str) -> float:
     b = base[column].to_numpy(float)
     if column not in now.columns:
         return math.inf
-    xn, yn = now[x0].to_numpy(float), now[column].to_numpy(float)
-    if len(xn) > 1 and np.all(np.diff(xn) > 0):
+    yn = now[column].to_numpy(float)
+    xn = now[x0].to_numpy(float) if pd.api.types.is_numeric_dtype(now[x0]) else None
+    if xn is not None and len(xn) > 1 and np.all(np.diff(xn) > 0):
         # on the baseline's samples within tonight's span (the sample times follow the time
         # step, so the last ones differ by a step); a series that ends early leaves its band
         x = base[xb].to_numpy(float)
-        inside = (x >= xn[0]) & (x <= xn[-1])
+        span = 1e-8 * max(abs(xn[0]), abs(xn[-1]), 1e-300)  # the baseline's rounding
+        inside = (x >= xn[0] - span) & (x <= xn[-1] + span)
         if inside.sum() < 0.95 * len(x):
             return math.inf
         b = np.where(inside, b, np.nan)
-        y = np.interp(x, xn, yn)
-    else:  # not a function of its abscissa: the rows the baseline kept
+        y = np.where(inside, _at(x, xn, yn), np.nan)
+    else:  # not a function of its first column (a list of events): the rows the baseline kept
         y = yn[::max(1, math.ceil(len(yn) / BASELINE_ROWS))]
         if len(y) != len(b):
             return math.inf
+    if not np.array_equal(np.isfinite(b), np.isfinite(y)):  # a value appeared or vanished
+        return math.inf
     ok = np.isfinite(b)
     if not ok.any():
         return 0.0
-    if not np.isfinite(y[ok]).all():
-        return math.inf
     scale = float(np.ptp(b[ok])) or float(np.max(np.abs(b[ok]))) or 1.0
     return float(np.sqrt(np.mean((y[ok] - b[ok]) ** 2)) / scale)
 
@@ -206,7 +224,7 @@ def _series_nrmse(base: pd.DataFrame, now: pd.DataFrame, column: str) -> float:
 def _compare_series(runs: Sequence[runmod.Run], root: pathlib.Path) -> pd.DataFrame:
     rows = []
     for r in runs:
-        d = root / r.case / _label(r)
+        d = root / _run_key(r)
         if not d.is_dir() or not r.ok:
             continue
         files = {f: n for n, f in r.series_files.items()}
@@ -215,9 +233,9 @@ def _compare_series(runs: Sequence[runmod.Run], root: pathlib.Path) -> pd.DataFr
             now = r.series(files[f.name]) if f.name in files else None
             for c in _numeric(base):
                 e = math.inf if now is None else _series_nrmse(base, now, c)
-                rows.append(dict(case=r.case, variant=_label(r), file=f.name, column=c, nrmse=e, band=SERIES_BAND,
+                rows.append(dict(case=r.case, resolution=r.resolution, variant=_label(r), file=f.name, column=c, nrmse=e, band=SERIES_BAND,
                                  verdict="regressed" if not e <= SERIES_BAND else "unchanged"))
-    return pd.DataFrame(rows, columns=["case", "variant", "file", "column", "nrmse", "band", "verdict"])
+    return pd.DataFrame(rows, columns=["case", "resolution", "variant", "file", "column", "nrmse", "band", "verdict"])
 
 
 # ------------------------------------------------------------------ history and trend
@@ -226,8 +244,8 @@ def append_history(runs: Sequence[runmod.Run], path, revision: str, wall_s: floa
     """Appends one row per metric of tonight's runs to the history CSV; returns the whole history."""
     p = pathlib.Path(path)
     df = known.annotate(_rows(runs))
-    walls = {(r.case, _label(r)): r.provenance.get("wall_time_s") for r in runs}
-    df["run_wall_s"] = [walls.get((c, v)) for c, v in zip(df["case"], df["variant"])]
+    walls = {(r.case, r.resolution, _label(r)): r.provenance.get("wall_time_s") for r in runs}
+    df["run_wall_s"] = [walls.get(k) for k in zip(df["case"], df["resolution"], df["variant"])]
     df.insert(0, "git_revision", revision)
     df.insert(0, "night_utc", f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%dT%H:%M:%SZ}")
     df["nightly_wall_s"] = wall_s
