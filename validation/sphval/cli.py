@@ -7,7 +7,7 @@ import sys
 import time
 from typing import List, Optional
 
-from sphval import __version__, cases, casefile
+from sphval import __version__, cases, casefile, executor as executors
 from sphval.errors import InputError, SphvalError
 from sphval.params import describe, parse_sets
 from sphval.solver import REPO
@@ -29,6 +29,15 @@ def _case_options(p: argparse.ArgumentParser, resolution_default: str = "default
                    help="override a case parameter (or a plugin parameter as KIND.NAME=VALUE); repeatable")
     p.add_argument("-p", "--plugin", action="append", default=[], metavar="KIND=ID_OR_PATH",
                    help="use another plugin of KIND (kernel, eos, rheology, contact): an id, or a .so file")
+
+
+def _executor_options(p: argparse.ArgumentParser) -> None:
+    """--executor and --workers: where the runs of a suite or a sweep go."""
+    p.add_argument("--executor", metavar="SPEC", default=None,
+                   help="where the runs go: local (a pool of processes, the default) or dask://HOST:PORT (a Dask "
+                   "scheduler whose workers share this install and file system)")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="runs at once in the local pool (default: the cores over the threads per run)")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -55,7 +64,8 @@ def _parser() -> argparse.ArgumentParser:
                     help="report folder (default: <repo>/reports/latest)")
 
     s = sub.add_parser("report-suite", help="run every case (default resolution) and write the report")
-    s.add_argument("-t", "--threads", type=int, metavar="N", help="sph2d threads (default: all cores)")
+    s.add_argument("-t", "--threads", type=int, metavar="N",
+                   help=f"sph2d threads per run (default: {executors.DEFAULT_THREADS})")
     s.add_argument("-o", "--out", default=str(REPO / "reports" / "latest"), metavar="DIR",
                    help="report folder (default: <repo>/reports/latest)")
     s.add_argument("-r", "--resolution", default="default", choices=cases.RESOLUTION_NAMES,
@@ -64,7 +74,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="also run the coarse and fine resolutions of the convergence cases (nightly: long)")
     s.add_argument("--cases", nargs="+", metavar="CASE", help="only these cases")
     s.add_argument("--force", action="store_true", help="run sph2d even when the inputs are unchanged")
-    s.add_argument("-q", "--quiet", action="store_true", help="no sph2d progress")
+    s.add_argument("-q", "--quiet", action="store_true",
+                   help="kept for scripts: the suite's runs go at once and print no sph2d progress (see their solver.log)")
+    _executor_options(s)
     s.add_argument("--strict", action="store_true", help="exit 1 when a metric fails or a run does not complete")
 
     m = sub.add_parser("mutate", help="run damaged copies of a case file: none may crash or hang sph2d")
@@ -160,7 +172,8 @@ def cmd_report_suite(args) -> int:
 
     t0 = time.time()
     runs = suite.run_suite(threads=_threads(args.threads), convergence=args.convergence, only=args.cases,
-                           progress=not args.quiet, force=args.force, resolution=args.resolution)
+                           progress=not args.quiet, force=args.force, resolution=args.resolution,
+                           executor=args.executor, workers=args.workers)
     index = report.write([r.dir for r in runs], args.out)
     failed = [r for r in runs if not r.ok or not all(r.metrics["passed"])]
     print(f"report: {index} ({len(runs)} runs, {time.time() - t0:.0f} s; "

@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import time
 from typing import Iterable, List, Optional, Tuple
 
-from sphval import cases, run as runmod
-from sphval.errors import InputError
+from sphval import cases, executor as executors, run as runmod
 
 CONVERGENCE_CASES = ("dam_break", "dam_break_wall")
 
@@ -33,22 +31,24 @@ def resolutions(case: str, convergence: bool, resolution: str = "default") -> Li
 
 
 def run_suite(threads: Optional[int] = None, convergence: bool = False, only=None, progress: bool = True,
-              force: bool = False, resolution: str = "default") -> List[runmod.Run]:
+              force: bool = False, resolution: str = "default", executor: executors.ExecutorArg = None,
+              workers: Optional[int] = None) -> List[runmod.Run]:
+    """Runs the suite's entries (every case and variant at `resolution`, with the convergence
+    runs) on `executor` (a spec of executor.executor, default the local pool of `workers`
+    processes, or an Executor of the caller's) at `threads` sph2d threads per run (default
+    executor.DEFAULT_THREADS) and returns their Runs in report order.  Every entry is built
+    (and so checked) before the first one is submitted.  `progress` is kept for callers:
+    runs that go at once print no sph2d progress (each run's solver.log holds it)."""
+    del progress
+    threads = executors.threads_per_run(threads)
+    executors.check(executor, workers, threads)
     plan = [(c, lab, sets, res) for c, lab, sets in entries(only)
             for res in resolutions(c, convergence, resolution)]
-    # every case is built (and so checked) before the first one runs
     for c, _, sets, res in plan:
         runmod.prepare(c, res, sets)
-    runs = []
-    for k, (c, lab, sets, res) in enumerate(plan, 1):
-        t0 = time.time()
-        print(f"== suite {k}/{len(plan)}: {c} {lab} {res}", flush=True)
-        try:
-            r = runmod.execute(c, res, sets, threads=threads, progress=progress, force=force)
-        except InputError as e:  # cannot happen after prepare(); named for the report all the same
-            raise InputError(f"suite entry {c} {lab} {res}: {e}") from None
-        passed = int(r.metrics["passed"].sum())
-        print(f"   {r.status}{' (not run again)' if r.skipped else ''}, {passed}/{len(r.metrics)} metrics pass, "
-              f"{time.time() - t0:.0f} s", flush=True)
-        runs.append(r)
-    return runs
+    jobs = [executors.Job(c, res, sets, {}, threads, str(runmod.default_dir(c, res, sets, {})), force,
+                          label=" ".join(filter(None, (c, lab, res)))) for c, lab, sets, res in plan]
+    with executors.using(executor, workers, threads) as (ex, description):
+        print(f"== suite: {len(jobs)} runs on {description}, {threads} sph2d thread{'s' if threads > 1 else ''} "
+              "each", flush=True)
+        return executors.run_all(jobs, ex, title="suite")
