@@ -21,10 +21,12 @@ class _Parser(argparse.ArgumentParser):
         raise InputError(message)
 
 
-def _case_options(p: argparse.ArgumentParser, resolution_default: str = "default") -> None:
+def _case_options(p: argparse.ArgumentParser, resolution_default: Optional[str] = "default") -> None:
+    """The case, -r, --set and --plugin.  resolution_default None: -r left None unless given
+    (the command tells 'not given' from 'default')."""
     p.add_argument("case", help="case name (see `sphval list`)")
     p.add_argument("-r", "--resolution", default=resolution_default, choices=cases.RESOLUTION_NAMES,
-                   help="resolution (default: %(default)s)")
+                   help=f"resolution (default: {resolution_default or 'default'})")
     p.add_argument("-s", "--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a case parameter (or a plugin parameter as KIND.NAME=VALUE); repeatable")
     p.add_argument("-p", "--plugin", action="append", default=[], metavar="KIND=ID_OR_PATH",
@@ -51,10 +53,16 @@ def _parser() -> argparse.ArgumentParser:
     _case_options(b)
     b.add_argument("-o", "--output", required=True, metavar="CASE.h5", help="case file to write")
 
-    r = sub.add_parser("run", help="build, run sph2d, analyse: a run directory")
-    _case_options(r)
-    r.add_argument("-t", "--threads", type=int, metavar="N", help="sph2d threads (default: all cores)")
-    r.add_argument("-o", "--out", metavar="DIR", help="run directory (default: runs/<case>/<resolution>...)")
+    r = sub.add_parser("run", help="build, run sph2d, analyse: a run directory (or a sweep of runs and its report)")
+    _case_options(r, resolution_default=None)
+    r.add_argument("-t", "--threads", type=int, metavar="N",
+                   help=f"sph2d threads (default: all cores; with --sweep, {executors.DEFAULT_THREADS} per run)")
+    r.add_argument("-o", "--out", metavar="DIR", help="run directory (default: runs/<case>/<resolution>...); "
+                   "with --sweep, the sweep report's folder (default: runs/sweeps/<case>-<keys>.../report)")
+    r.add_argument("--sweep", action="append", default=[], metavar="KEY=V1,V2,...",
+                   help="run the case for each value of KEY (a parameter, KIND.NAME of a plugin, or resolution); "
+                   "repeated: every combination")
+    _executor_options(r)
     r.add_argument("--force", action="store_true", help="run sph2d even when the inputs are unchanged")
     r.add_argument("-q", "--quiet", action="store_true", help="no sph2d progress")
 
@@ -141,22 +149,49 @@ def _print_metrics(run) -> None:
               f"  vs {r['reference']}")
 
 
+def _exit_code(run) -> int:
+    """`sphval run`'s exit code for a run: 3 the solver failed, 1 the harness did (an
+    interrupted run, a failed analysis) or a metric fails, else 0."""
+    if run.status in ("unstable", "failed"):
+        return 3
+    if not run.ok:
+        return 1
+    return 0 if all(run.metrics["passed"]) else 1
+
+
+def cmd_sweep(args) -> int:
+    """`sphval run CASE --sweep ...`: the sweep's runs on the executor, then its report; the
+    worst run's exit code (3 before 1)."""
+    from sphval import run as runmod, sweep
+
+    if args.resolution and any(item.partition("=")[0].strip() == sweep.RESOLUTION for item in args.sweep):
+        raise InputError(f"-r {args.resolution} and --sweep resolution=...: the sweep sets the resolution")
+    t0 = time.time()
+    runs, index = sweep.run(args.case, args.sweep, args.resolution or "default", parse_sets(args.set),
+                            runmod.parse_plugins(args.plugin), threads=args.threads, executor=args.executor,
+                            workers=args.workers, force=args.force, out=args.out)
+    codes = [_exit_code(r) for r in runs]
+    print(f"sweep report: {index} ({len(runs)} runs, {time.time() - t0:.0f} s; "
+          f"{sum(c != 0 for c in codes)} with a failing metric or run)")
+    return 3 if 3 in codes else max(codes, default=0)
+
+
 def cmd_run(args) -> int:
     from sphval import run as runmod
 
+    if args.sweep:
+        return cmd_sweep(args)
+    if args.executor is not None or args.workers is not None:
+        raise InputError("--executor and --workers go with --sweep: a single run runs here")
     t0 = time.time()
-    run = runmod.execute(args.case, args.resolution, parse_sets(args.set), runmod.parse_plugins(args.plugin),
-                         threads=_threads(args.threads), out_dir=args.out, progress=not args.quiet, force=args.force)
+    run = runmod.execute(args.case, args.resolution or "default", parse_sets(args.set),
+                         runmod.parse_plugins(args.plugin), threads=_threads(args.threads), out_dir=args.out, progress=not args.quiet, force=args.force)
     print(f"{run.case} ({run.resolution}{', ' + run.variant if run.variant else ''}): {run.status}"
           f"{' (sph2d not run again: inputs unchanged)' if run.skipped else ''} in {time.time() - t0:.0f} s -> {run.dir}")
     if run.message:
         print(f"  sph2d: {run.message}")
     _print_metrics(run)
-    if run.status in ("unstable", "failed"):
-        return 3
-    if not run.ok:  # interrupted, or the analysis failed (the harness's fault, not the solver's)
-        return 1
-    return 0 if all(run.metrics["passed"]) else 1
+    return _exit_code(run)
 
 
 def cmd_report(args) -> int:
