@@ -28,6 +28,7 @@ import contextlib
 import multiprocessing
 import os
 import socket
+import threading
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Callable, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 from urllib.parse import urlsplit
@@ -145,17 +146,39 @@ def _reachable(spec: str, address: str) -> None:
         raise InputError(f"--executor {spec}: cannot reach the Dask scheduler at {address}: {reason}") from None
 
 
+def _connect(spec: str, address: str, client_class):
+    """A Client of the scheduler at `address`, or InputError within 2 CONNECT_TIMEOUT: the
+    client's own timeout bounds its connection, not the handshake after it (a listener that
+    never answers, not a Dask scheduler, holds it for ever), so it connects in a thread of
+    its own that is left behind when it takes too long."""
+    box: Dict[str, object] = {}
+
+    def attempt() -> None:
+        try:
+            box["client"] = client_class(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
+        except Exception as e:  # OSError, TimeoutError, a protocol error: all are reported
+            box["error"] = e
+
+    thread = threading.Thread(target=attempt, name="sphval-dask-connect", daemon=True)
+    thread.start()
+    thread.join(2 * CONNECT_TIMEOUT)
+    if thread.is_alive():
+        raise InputError(f"--executor {spec}: {address} accepts connections but gives no Dask handshake in "
+                         f"{2 * CONNECT_TIMEOUT:g} s (is a Dask scheduler listening there?)")
+    if "error" in box:
+        e = box["error"]
+        raise InputError(f"--executor {spec}: cannot connect to the Dask scheduler at {address} "
+                         f"({type(e).__name__}: {e})")
+    return box["client"]
+
+
 def _dask(spec: str, address: str) -> Tuple[cf.Executor, str]:
     """Connects to the scheduler at `address` within CONNECT_TIMEOUT and waits as long for a
     worker."""
     from distributed import Client  # imported only for a cluster: it is slow to import
 
     _reachable(spec, address)
-    try:
-        client = Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
-    except (OSError, ValueError) as e:  # TimeoutError is an OSError
-        raise InputError(f"--executor {spec}: cannot reach the Dask scheduler at {address} "
-                         f"({type(e).__name__}: {e})") from None
+    client = _connect(spec, address, Client)
     try:
         client.wait_for_workers(1, timeout=CONNECT_TIMEOUT)
     except (OSError, TimeoutError) as e:
