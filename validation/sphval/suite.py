@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import time
 from typing import Dict, Iterable, List, Optional, Tuple
 
-from sphval import cases, run as runmod
-from sphval.errors import InputError
+from sphval import cases, executor as executors, run as runmod
 
 CONVERGENCE_CASES = ("dam_break", "dam_break_wall")
 
@@ -33,30 +31,34 @@ def resolutions(case: str, convergence: bool, resolution: str = "default") -> Li
 
 
 def run_suite(threads: Optional[int] = None, convergence: bool = False, only=None, progress: bool = True,
-              force: bool = False, resolution: str = "default", sets: Optional[Dict[str, str]] = None,
+              force: bool = False, resolution: str = "default", executor: executors.ExecutorArg = None,
+              workers: Optional[int] = None, sets: Optional[Dict[str, str]] = None,
               plugins: Optional[Dict[str, str]] = None) -> List[runmod.Run]:
-    """Every entry of the suite, in report order.  `sets` and `plugins` (--set, --plugin) apply
-    to every entry on top of its variant's overrides (a plugin under test, an injected change);
-    the runs then keep the entry's variant label, so that they compare with the suite's."""
+    """Runs the suite's entries (every case and variant at `resolution`, with the convergence
+    runs) on `executor` (a spec of executor.executor, default the local pool of `workers`
+    processes, or an Executor of the caller's) at `threads` sph2d threads per run (default
+    executor.DEFAULT_THREADS) and returns their Runs in report order.  Every entry is built
+    (and so checked) before the first one is submitted.  `sets` and `plugins` (--set,
+    --plugin) apply to every entry on top of its variant's overrides (a plugin under test, an
+    injected change); the runs then keep the entry's variant label, so that they compare with
+    the suite's.  `progress` is kept for callers: runs that go at once print no sph2d progress
+    (each run's solver.log holds it)."""
+    del progress
+    threads = executors.threads_per_run(threads)
+    executors.check(executor, workers, threads)
     extra, plugins = dict(sets or {}), dict(plugins or {})
     plan = [(c, lab, {**over, **extra}, res) for c, lab, over in entries(only)
             for res in resolutions(c, convergence, resolution)]
-    # every case is built (and so checked) before the first one runs
     for c, _, over, res in plan:
         runmod.prepare(c, res, over, plugins)
-    runs = []
-    for k, (c, lab, over, res) in enumerate(plan, 1):
-        t0 = time.time()
-        print(f"== suite {k}/{len(plan)}: {c} {lab} {res}", flush=True)
-        try:
-            r = runmod.execute(c, res, over, plugins, threads=threads, progress=progress, force=force)
-        except InputError as e:  # cannot happen after prepare(); named for the report all the same
-            raise InputError(f"suite entry {c} {lab} {res}: {e}") from None
-        if extra or plugins:
+    jobs = [executors.Job(c, res, over, plugins, threads, str(runmod.default_dir(c, res, over, plugins)), force,
+                          label=" ".join(filter(None, (c, lab, res)))) for c, lab, over, res in plan]
+    with executors.using(executor, workers, threads) as (ex, description):
+        print(f"== suite: {len(jobs)} runs on {description}, {threads} sph2d thread{'s' if threads > 1 else ''} "
+              "each", flush=True)
+        runs = executors.run_all(jobs, ex, title="suite")
+    if extra or plugins:
+        for r, (_, lab, _, _) in zip(runs, plan):
             r.variant = lab
             r.save()
-        passed = int(r.metrics["passed"].sum())
-        print(f"   {r.status}{' (not run again)' if r.skipped else ''}, {passed}/{len(r.metrics)} metrics pass, "
-              f"{time.time() - t0:.0f} s", flush=True)
-        runs.append(r)
     return runs
