@@ -236,7 +236,7 @@ test-oom: $(DEPS_STAMP)
 # unless asked), so only the tests compile again.  The four stepping-heavy tests (bodies,
 # boundary, contact, physics) take 6 minutes under ASan here: `make test-c SANITIZE=1` runs
 # them, not CI.
-CI_SAN_TESTS := abi case_io eos kernels neighbors rheology
+CI_SAN_TESTS := abi case_io eos kernels neighbors rheology layout
 test-ci-san: $(DEPS_STAMP)
 	@$(MAKE) --no-print-directory BUILD=$(OOM_BUILD) SANITIZE=1 ALLOC_FAULT=1 TEST_SELECT="$(CI_SAN_TESTS)" test-c
 
