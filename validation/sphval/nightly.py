@@ -267,10 +267,10 @@ def trend_figures(history: pd.DataFrame, outdir) -> List[Tuple[str, str]]:
     nights = list(dict.fromkeys(history["night_utc"]))
     for case, h in history.groupby("case", sort=False):
         fig, ax = plt.subplots(figsize=(8, 3.6))
-        for key, g in h.groupby(["variant", "quantity", "reference", "metric"], sort=False):
+        for key, g in h.groupby(["resolution", "variant", "quantity", "reference", "metric"], sort=False):
             x = [nights.index(n) for n in g["night_utc"]]
             y = np.abs(g["value"].to_numpy(float)) / g["tolerance"].to_numpy(float)
-            ax.plot(x, y, marker="o", ms=3, lw=1)
+            ax.plot(x, y, marker="o", ms=3, lw=1, ls="-" if key[0] == "default" else ":")
         ax.axhline(1.0, color="k", lw=1, ls="--")
         ax.set_xticks(range(len(nights)))
         revs = dict(zip(history["night_utc"], history["git_revision"]))
@@ -282,7 +282,8 @@ def trend_figures(history: pd.DataFrame, outdir) -> List[Tuple[str, str]]:
         fig.savefig(path, dpi=90)
         plt.close(fig)
         out.append((str(path), f"{case}: each metric row's |value| over its tolerance per night (git revision "
-                               "under the date); the dashed line is the tolerance."))
+                               "under the date), dotted at another resolution than the default (the convergence "
+                               "runs); the dashed line is the tolerance."))
     return out
 
 
