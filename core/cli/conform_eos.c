@@ -69,28 +69,29 @@ static int press(eos *s, size_t n, const double *rho, double *p, double *c)
            nonfinite(s, "pressure", "c", n, c, "rho", rho);
 }
 
-static int dens(eos *s, size_t n, const double *p, double *rho)
+/* A call of one input and one output array (density(), internal_energy()), the output
+ * prefilled with NaN: 0, or 1 with s->detail saying what it returned. */
+static int call1(eos *s, conform_fn fn, const char *call, const char *outname, size_t n,
+                 const double *in, const char *inname, double *out)
 {
     for (size_t i = 0; i < n; i++)
-        rho[i] = NAN;
-    int rc = s->e->density(s->st, n, p, rho);
+        out[i] = NAN;
+    int rc = fn(s->st, n, in, out);
     if (rc != SPH2D_OK) {
-        conform_call_failed(s->c, rc, "density", s->detail);
+        conform_call_failed(s->c, rc, call, s->detail);
         return 1;
     }
-    return nonfinite(s, "density", "rho", n, rho, "p", p);
+    return nonfinite(s, call, outname, n, out, inname, in);
+}
+
+static int dens(eos *s, size_t n, const double *p, double *rho)
+{
+    return call1(s, s->e->density, "density", "rho", n, p, "p", rho);
 }
 
 static int energy(eos *s, size_t n, const double *rho, double *e)
 {
-    for (size_t i = 0; i < n; i++)
-        e[i] = NAN;
-    int rc = s->e->internal_energy(s->st, n, rho, e);
-    if (rc != SPH2D_OK) {
-        conform_call_failed(s->c, rc, "internal_energy", s->detail);
-        return 1;
-    }
-    return nonfinite(s, "internal_energy", "e", n, e, "rho", rho);
+    return call1(s, s->e->internal_energy, "internal_energy", "e", n, rho, "rho", e);
 }
 
 /* The densities of the range, rho0 (RHO_LO + k (RHO_HI - RHO_LO) / (N_RHO - 1)). */

@@ -11,7 +11,7 @@ list shrinks the day better physics makes it pass.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Dict, Iterable, List, Optional, Tuple
+from typing import Dict, Iterable, List, Tuple
 
 import pandas as pd
 
@@ -43,10 +43,6 @@ def table() -> Dict[Key, KnownFailure]:
         for k in getattr(cases.get(name), "KNOWN_FAILURES", ()):
             out[(name, k.resolution, k.quantity, k.reference, k.metric)] = k
     return out
-
-
-def lookup(case: str, resolution: str, quantity: str, reference: str, metric: str) -> Optional[KnownFailure]:
-    return table().get((case, resolution, quantity, reference, metric))
 
 
 def annotate(df: pd.DataFrame) -> pd.DataFrame:

@@ -158,10 +158,9 @@ def compare(runs: Sequence[runmod.Run], directory) -> Comparison:
     done = {_run_key(r) for r in runs}
     base = base[[f"{c}/{res}/{v}" in done for c, res, v in zip(base["case"], base["resolution"], base["variant"])]]
     merged = base.merge(now, on=KEY, how="outer", suffixes=("_base", ""), indicator=True)
-    verdicts, bands = [], []
-    for _, m in merged.iterrows():
-        tol = m["tolerance"] if m["_merge"] != "left_only" else m["tolerance_base"]
-        bands.append(BAND * float(tol))
+    tolerance = merged["tolerance"].fillna(merged["tolerance_base"])  # tonight's, or the baseline's
+    verdicts = []
+    for (_, m), tol in zip(merged.iterrows(), tolerance):
         if m["_merge"] == "left_only":
             verdicts.append("regressed: missing")
         elif m["_merge"] == "right_only":
@@ -172,8 +171,8 @@ def compare(runs: Sequence[runmod.Run], directory) -> Comparison:
     out = merged[KEY].copy()
     out["baseline"] = merged["value_base"]
     out["value"] = merged["value"]
-    out["tolerance"] = merged["tolerance"].fillna(merged["tolerance_base"])
-    out["band"] = bands
+    out["tolerance"] = tolerance
+    out["band"] = BAND * tolerance
     out["verdict"] = verdicts
     changed = [(_run_key(r), info["runs"][_run_key(r)], r.status) for r in runs
                if info["runs"].get(_run_key(r)) == "completed" and r.status != "completed"]
@@ -341,10 +340,9 @@ def run(runs_fn, resolution: str, baseline_dir=None, history=None, out_dir=None,
     regressions = cmp.regressions() if cmp else []
     hist = append_history(runs, hist_path, _revision(), wall)
     line = headline(regressions, cmp, slowest, time.time() - t0)
-    all_rows = pd.concat([r.metrics for r in runs], ignore_index=True)
     figdir = out / "figures"
     index = report.write([r.dir for r in runs], out, banner=line, alarm=bool(regressions),
-                         extra=lambda: summary_html(cmp, regressions, known.passing_known(all_rows))
+                         extra=lambda: summary_html(cmp, regressions, known.passing_known(_rows(runs)))
                          + "<h2 id='trend'>Trend</h2>" + "".join(
                              report._figure(p, c, out) for p, c in trend_figures(hist, figdir)))
     if cmp is not None:

@@ -57,8 +57,7 @@ def _parse(stdout: str) -> pd.DataFrame:
         return pd.DataFrame(columns=cols)
     rows = [r for r in csv.DictReader(io.StringIO("\n".join(lines))) if r.get("check")]
     df = pd.DataFrame(rows, columns=cols)
-    df["passed"] = df["passed"].map({"1": "pass", "true": "pass", "True": "pass", "0": "FAIL", "false": "FAIL",
-                                     "False": "FAIL"}).fillna("n/a")
+    df["passed"] = df["passed"].map({"1": "pass", "0": "FAIL"}).fillna("n/a")  # empty: not applicable
     return df
 
 
@@ -240,8 +239,7 @@ def write_report(conf: Conformance, cmp: Optional[CaseComparison], out_dir, verd
         parts.append(f"<h2>Validation cases: {cmp.kind} {_e(cmp.spec)} against the default</h2>"
                      f"<p>{n_new} metric(s) fail with the plugin that pass with the default; delta = plugin - "
                      f"default. Known failures of the default are marked in the suite's report.</p>")
-        parts.append(_table_html(known.annotate(t.assign(passed=t["passed_plugin"])).drop(columns=["passed"]),
-                                 "verdict", ("newly failing",)))
+        parts.append(_table_html(known.annotate(t), "verdict", ("newly failing",)))
         parts.append(_figures_side_by_side(cmp, out))
     parts.append("</body></html>")
     index = out / "index.html"

@@ -354,10 +354,8 @@ int sph2d_case_check(const sph2d_case *c, const char *where, sph2d_error *err)
     chk k = {where ? where : "case", err};
     if (c == NULL)
         return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: no case", k.where);
-    if (c->struct_size != sizeof *c)
-        return sph2d_error_set(err, SPH2D_ERR_ABI, "%s: a sph2d_case of struct_size %zu, not "
-                               "made by this library's sph2d_case_init or sph2d_case_read (its "
-                               "cases have %zu)", k.where, c->struct_size, sizeof *c);
+    if (sph2d_case_layout(c, k.where, err) != SPH2D_OK)
+        return SPH2D_ERR_ABI;
     if (c->format_version != SPH2D_CASE_FORMAT_VERSION)
         return sph2d_error_set(err, SPH2D_ERR_INPUT,
                                "%s: /format_version = %d: this sph2d reads format version %d",

@@ -283,8 +283,8 @@ int sph2d_case_write(const char *path, const sph2d_case *c, sph2d_error *err)
     if (path == NULL || c == NULL)
         return sph2d_error_set(err, SPH2D_ERR_INPUT, "sph2d_case_write: no %s",
                                path ? "case" : "path");
-    if (c->struct_size != sizeof *c)
-        return sph2d_layout_exact("sph2d_case (its struct_size)", c->struct_size, sizeof *c, err);
+    if (sph2d_case_layout(c, path, err) != SPH2D_OK)
+        return SPH2D_ERR_ABI;
     if (c->n > 0 && (!c->x || !c->y || !c->vx || !c->vy || !c->rho || !c->mass || !c->kind))
         return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: particle arrays not allocated", path);
     sph2d_h5_quiet q;

@@ -459,8 +459,8 @@ int sph2d_output_open_sized(const char *path, int overwrite, const sph2d_case *c
     if (path == NULL || c == NULL || out == NULL)
         return sph2d_error_set(err, SPH2D_ERR_INPUT, "sph2d_output_open: missing %s",
                                path == NULL ? "path" : c == NULL ? "case" : "output pointer");
-    if (c->struct_size != sizeof *c)
-        return sph2d_layout_exact("sph2d_case (its struct_size)", c->struct_size, sizeof *c, err);
+    if (sph2d_case_layout(c, path, err) != SPH2D_OK)
+        return SPH2D_ERR_ABI;
     if (!overwrite && access(path, F_OK) == 0)
         return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s exists (use --overwrite)", path);
     sph2d_output *o = output_new(path, c);
