@@ -1,11 +1,13 @@
 /* The sph2d command line: run a case, list plugins, summarise a case or output file. */
 #include <errno.h>
 #include <getopt.h>
+#include <glob.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -342,9 +344,44 @@ static int cmd_info(int argc, char **argv)
 
 /* ------------------------------------------------------------------ convert */
 
+/* What a conversion child killed while writing left: the library writes NEW beside it as
+ * NEW.partial-PID-N (NEW's folder's links resolved) and renames it onto NEW once whole, so
+ * NEW itself is as it was. */
+static void remove_partials(const char *path, pid_t pid)
+{
+    char *full = realpath(path, NULL);
+    if (full == NULL) {
+        const char *slash = strrchr(path, '/');
+        char *dir = slash ? strndup(path, (size_t)(slash - path) + (slash == path)) : strdup(".");
+        char *rdir = dir ? realpath(dir, NULL) : NULL;
+        const char *base = slash ? slash + 1 : path;
+        size_t len = rdir ? strlen(rdir) + strlen(base) + 2 : 0;
+        if (rdir && (full = malloc(len)) != NULL)
+            snprintf(full, len, "%s%s%s", rdir, strcmp(rdir, "/") == 0 ? "" : "/", base);
+        free(dir);
+        free(rdir);
+    }
+    size_t len = full ? strlen(full) + 40 : 0;
+    char *pattern = full ? malloc(len) : NULL;
+    glob_t g;
+    if (pattern) {
+        snprintf(pattern, len, "%s.partial-%ld-*", full, (long)pid);
+        if (glob(pattern, GLOB_NOSORT | GLOB_NOESCAPE, NULL, &g) == 0) {
+            for (size_t k = 0; k < g.gl_pathc; k++) {
+                struct stat st;
+                if (lstat(g.gl_pathv[k], &st) == 0 && S_ISREG(st.st_mode))
+                    unlink(g.gl_pathv[k]);
+            }
+            globfree(&g);
+        }
+    }
+    free(pattern);
+    free(full);
+}
+
 /* The conversion reads a file without checksums, which HDF5 may crash or loop on when it is
  * damaged: it runs in a child process, so that sph2d can say so (exit 2) and remove what the
- * child left of NEW.h5.  SPH2D_CONVERT_TIMEOUT (seconds, default 600) bounds it. */
+ * child left.  SPH2D_CONVERT_TIMEOUT (seconds, default 600) bounds it. */
 static int cmd_convert(int argc, char **argv)
 {
     for (int k = 1; k < argc; k++) {
@@ -383,13 +420,13 @@ static int cmd_convert(int argc, char **argv)
     if (got == 0) {
         kill(pid, SIGKILL);
         waitpid(pid, &status, 0);
-        remove(argv[2]);
+        remove_partials(argv[2], pid);
         fprintf(stderr, "sph2d: %s: HDF5 did not finish reading it in %g s: the file is damaged "
                         "(build the case again)\n", argv[1], limit);
         return 2;
     }
     if (got < 0 || WIFSIGNALED(status)) {
-        remove(argv[2]);
+        remove_partials(argv[2], pid);
         fprintf(stderr, "sph2d: %s: reading it crashed HDF5 (signal %d): the file is damaged "
                         "(build the case again)\n", argv[1], got < 0 ? 0 : WTERMSIG(status));
         return 2;

@@ -1530,20 +1530,34 @@ static void test_output_exists(void **state)
     hid_t f = H5Fopen(r.path, H5F_ACC_RDONLY, H5P_DEFAULT);
     assert_true(H5Lexists(f, "/frames/000001", H5P_DEFAULT) > 0);
     H5Fclose(f);
+    /* with overwrite: a run that ends before its first frame leaves the old file as it was */
     sph2d_error_clear(&r.e);
     assert_int_equal(sph2d_output_open(r.path, 1, &r.c, NULL, &r.o, &r.e), SPH2D_OK);
     assert_int_equal(
         sph2d_output_close(r.o, SPH2D_ERR_INTERRUPTED, "interrupted by SIGINT", 0, 0, &r.e),
         SPH2D_OK);
+    assert_file_attr(r.path, ".", "status", "completed");
+    f = H5Fopen(r.path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    assert_true(H5Lexists(f, "/frames/000001", H5P_DEFAULT) > 0);
+    H5Fclose(f);
+    /* and one with a frame replaces it, sidecar too */
+    assert_int_equal(sph2d_output_open(r.path, 1, &r.c, NULL, &r.o, &r.e), SPH2D_OK);
+    int64_t step = 0;
+    write_frames(r.o, 1, 1, &step);
+    assert_int_equal(
+        sph2d_output_close(r.o, SPH2D_ERR_INTERRUPTED, "interrupted by SIGINT", 0, 0, &r.e),
+        SPH2D_OK);
     f = H5Fopen(r.path, H5F_ACC_RDONLY, H5P_DEFAULT);
     assert_attr_string(f, ".", "status", "interrupted");
-    assert_true(H5Lexists(f, "/frames/000000", H5P_DEFAULT) == 0); /* really overwritten */
+    assert_true(H5Lexists(f, "/frames/000000", H5P_DEFAULT) > 0);
+    assert_true(H5Lexists(f, "/frames/000001", H5P_DEFAULT) == 0); /* really replaced */
     H5Fclose(f);
     char xp[4200];
     xdmf_path(r.path, xp, sizeof xp);
     size_t len;
     char *xml = slurp(xp, &len); /* the old sidecar's frames are gone too */
-    assert_null(strstr(xml, "/frames/"));
+    assert_non_null(strstr(xml, "/frames/000000/"));
+    assert_null(strstr(xml, "/frames/000001/"));
     free(xml);
     /* an unwritable place: an I/O error, nothing leaked */
     sph2d_error_clear(&r.e);
@@ -1554,6 +1568,43 @@ static void test_output_exists(void **state)
     sph2d_error_clear(&r.e);
     assert_int_equal(sph2d_case_write("/nonexistent-dir/case.h5", &r.c, &r.e), SPH2D_ERR_IO);
     assert_non_null(strstr(r.e.message, "cannot create"));
+    sph2d_case_free(&r.c);
+}
+
+/* An output being written is locked: another open of it, overwrite or not, is refused
+ * before it touches anything; and only regular files are replaced. */
+static void test_output_locked(void **state)
+{
+    (void)state;
+    out_run r;
+    out_start(&r, "locked.h5", 0, 1, 1);
+    sph2d_output *other = NULL;
+    sph2d_error e = {0};
+    assert_int_equal(sph2d_output_open(r.path, 1, &r.c, NULL, &other, &e), SPH2D_ERR_INPUT);
+    assert_null(other);
+    assert_non_null(strstr(e.message, "being written by another sph2d run"));
+    write_frames(r.o, 1, 1, &r.step); /* the first run goes on undisturbed */
+    assert_int_equal(sph2d_output_close(r.o, SPH2D_OK, "", r.step, 1, &r.e), SPH2D_OK);
+    hid_t f = H5Fopen(r.path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    assert_true(H5Lexists(f, "/frames/000001", H5P_DEFAULT) > 0);
+    H5Fclose(f);
+    sph2d_error_clear(&e);
+    assert_int_equal(sph2d_output_open(r.path, 1, &r.c, NULL, &other, &e), SPH2D_OK);
+    assert_int_equal(sph2d_output_close(other, SPH2D_ERR_IO, "", 0, 0, &e), SPH2D_OK);
+    /* a FIFO is neither opened (it would block) nor replaced, by an output or a case */
+    char fifo[4096];
+    tmp_path(fifo, sizeof fifo, "fifo.h5");
+    remove(fifo);
+    assert_int_equal(mkfifo(fifo, 0600), 0);
+    sph2d_error_clear(&e);
+    assert_int_equal(sph2d_output_open(fifo, 1, &r.c, NULL, &other, &e), SPH2D_ERR_INPUT);
+    assert_non_null(strstr(e.message, "is a FIFO"));
+    sph2d_error_clear(&e);
+    assert_int_equal(sph2d_case_write(fifo, &r.c, &e), SPH2D_ERR_INPUT);
+    struct stat st;
+    assert_int_equal(lstat(fifo, &st), 0);
+    assert_true(S_ISFIFO(st.st_mode));
+    remove(fifo);
     sph2d_case_free(&r.c);
 }
 
@@ -1789,6 +1840,7 @@ int main(void)
         T(test_fuzz_findings),
         T(test_output_complete),
         T(test_output_exists),
+        T(test_output_locked),
         T(test_output_unstable),
         T(test_output_killed),
         T(test_output_no_probes),

@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "file_replace.h"
 #include "h5io.h"
 #include "layout.h"
 
@@ -277,7 +278,7 @@ static int write_probes(const wr *w, hid_t file, const sph2d_probes *pr)
 /* Writes c to path, replacing any existing file (this is the builders' API: they
  * regenerate cases at will; only run outputs are protected against overwriting).  The
  * case is not checked, so that tests can write bad cases for the reader to refuse; a
- * builder calls sph2d_case_check first.  A failed write removes the partial file. */
+ * builder calls sph2d_case_check first.  A failed write leaves path as it was. */
 int sph2d_case_write(const char *path, const sph2d_case *c, sph2d_error *err)
 {
     if (path == NULL || c == NULL)
@@ -287,11 +288,15 @@ int sph2d_case_write(const char *path, const sph2d_case *c, sph2d_error *err)
         return SPH2D_ERR_ABI;
     if (c->n > 0 && (!c->x || !c->y || !c->vx || !c->vy || !c->rho || !c->mass || !c->kind))
         return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: particle arrays not allocated", path);
+    /* written beside path and renamed onto it once whole (file_replace.h) */
+    sph2d_replace rep;
+    int rc = sph2d_replace_begin(&rep, path, 1, NULL, 0, err);
+    if (rc != SPH2D_OK)
+        return rc;
     sph2d_h5_quiet q;
     sph2d_h5_quiet_begin(&q);
     wr w = {path, err};
-    int rc = SPH2D_OK;
-    hid_t file = sph2d_h5_create(path, H5F_ACC_TRUNC, SPH2D_H5_LAYOUT_CASE);
+    hid_t file = sph2d_h5_create(rep.tmp, H5F_ACC_TRUNC, SPH2D_H5_LAYOUT_CASE);
     if (file < 0) {
         rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot create", path);
     } else {
@@ -306,9 +311,10 @@ int sph2d_case_write(const char *path, const sph2d_case *c, sph2d_error *err)
             rc = write_probes(&w, file, &c->probes);
         if (H5Fclose(file) < 0 && rc == SPH2D_OK)
             rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot close (disk full?)", path);
-        if (rc != SPH2D_OK)
-            remove(path);
+        if (rc == SPH2D_OK)
+            rc = sph2d_replace_commit(&rep, 1, err);
     }
+    sph2d_replace_end(&rep); /* a failed write leaves path as it was */
     sph2d_h5_quiet_end(&q);
     return rc;
 }

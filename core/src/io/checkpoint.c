@@ -15,6 +15,7 @@
 
 #include "bodies.h"
 #include "checkpoint.h"
+#include "file_replace.h"
 #include "h5io.h"
 #include "sim.h"
 
@@ -107,40 +108,37 @@ static int write_state(hid_t f, const sph2d_sim *s, const sph2d_checkpoint *ck)
     return bad ? -1 : 0;
 }
 
-/* Through a temporary file and rename(): the restart file on disk is always a whole one,
- * the previous one until the new one is complete. */
+/* Beside the old one and renamed over it (file_replace.h): the restart file on disk is
+ * always a whole one, the previous one until the new one is complete. */
 int sph2d_checkpoint_save(const sph2d_sim *s, const char *path, const sph2d_checkpoint *ck,
                           sph2d_error *err)
 {
-    size_t len = strlen(path) + 8;
-    char *tmp = malloc(len);
-    if (tmp == NULL)
-        return sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory", path);
-    snprintf(tmp, len, "%s.tmp", path);
+    sph2d_replace rep;
+    const char *keep[1] = {ck->case_path};
+    int rc = sph2d_replace_begin(&rep, path, 1, keep, 1, err);
+    if (rc != SPH2D_OK)
+        return rc;
     sph2d_h5_quiet q;
     sph2d_h5_quiet_begin(&q);
-    int rc = SPH2D_OK;
     errno = 0;
-    hid_t f = sph2d_h5_create(tmp, H5F_ACC_TRUNC, SPH2D_H5_LAYOUT_CASE);
+    hid_t f = sph2d_h5_create(rep.tmp, H5F_ACC_TRUNC, SPH2D_H5_LAYOUT_CASE);
     if (f < 0) {
-        rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot create: %s", tmp, strerror(errno));
+        rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot create: %s", path, strerror(errno));
     } else {
         int bad = write_state(f, s, ck);
         int e = errno;
         bad |= H5Fclose(f) < 0;
         e = e ? e : errno;
         if (bad && e == ENOMEM)
-            rc = sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory writing it", tmp);
+            rc = sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory writing it", path);
         else if (bad)
-            rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot write%s%s", tmp, e ? ": " : "",
+            rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot write%s%s", path, e ? ": " : "",
                                  e ? strerror(e) : " (disk full?)");
-        else if (rename(tmp, path) != 0)
-            rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot replace: %s", path, strerror(errno));
+        else
+            rc = sph2d_replace_commit(&rep, 1, err);
     }
-    if (rc != SPH2D_OK)
-        remove(tmp);
+    sph2d_replace_end(&rep);
     sph2d_h5_quiet_end(&q);
-    free(tmp);
     return rc;
 }
 

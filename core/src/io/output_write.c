@@ -10,6 +10,7 @@
 #include "gitrev.h"
 #include <stddef.h>
 
+#include "file_replace.h"
 #include "h5io.h"
 #include "layout.h"
 
@@ -78,6 +79,11 @@ struct sph2d_output {
     size_t n_frames, cap_frames;
     double *frame_time;          /* for the XDMF rewrite */
     char *path, *xdmf, *h5ref;   /* h5ref: the XML-escaped basename XDMF refers to */
+    char *keep;                  /* the case file, which no file of the output may replace */
+    /* a new output is written beside path and renamed onto it at its first frame
+     * (file_replace.h); a resumed one is written in place under lock_fd's lock */
+    sph2d_replace rep;
+    int replacing, overwrite, lock_fd;
 };
 
 /* Closes every handle and frees o; -1 when the file's final close failed (its data may
@@ -100,6 +106,11 @@ static int release(sph2d_output *o)
     int rc = 0;
     if (o->file >= 0 && H5Fclose(o->file) < 0)
         rc = -1;
+    if (o->replacing)
+        sph2d_replace_end(&o->rep); /* removes the new file unless it has replaced the target */
+    if (o->lock_fd >= 0)
+        close(o->lock_fd);
+    free(o->keep);
     free(o->frame_time);
     free(o->path);
     free(o->xdmf);
@@ -164,19 +175,22 @@ static void xdmf_item(FILE *f, const sph2d_output *o, size_t frame, const char *
             o->n, is_kind ? "UInt" : "Float", is_kind ? 1 : 8, o->h5ref, frame, field);
 }
 
-/* Written to a temporary file and renamed over the old one, so that ParaView, which may
- * reload it at any time, never sees half a file. */
+/* Written beside the old one and renamed over it (file_replace.h), so that ParaView, which
+ * may reload it at any time, never sees half a file. */
 static int write_xdmf(const sph2d_output *o, sph2d_error *err)
 {
-    size_t len = strlen(o->xdmf) + 8;
-    char *tmp = malloc(len);
-    if (tmp == NULL)
-        return sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory", o->xdmf);
-    snprintf(tmp, len, "%s.tmp", o->xdmf);
-    FILE *f = fopen(tmp, "w");
+    sph2d_replace rep;
+    const char *keep[1] = {o->keep};
+    int rc = sph2d_replace_begin(&rep, o->xdmf, 1, keep, 1, err);
+    if (rc != SPH2D_OK)
+        return rc;
+    int fd = dup(rep.fd);
+    FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
     if (f == NULL) {
-        int rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot write: %s", tmp, strerror(errno));
-        free(tmp);
+        rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot write: %s", o->xdmf, strerror(errno));
+        if (fd >= 0)
+            close(fd);
+        sph2d_replace_end(&rep);
         return rc;
     }
     fprintf(f, "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
@@ -207,12 +221,11 @@ static int write_xdmf(const sph2d_output *o, sph2d_error *err)
     fprintf(f, "    </Grid>\n  </Domain>\n</Xdmf>\n");
     int bad = ferror(f);
     bad |= fclose(f) != 0;
-    int rc = SPH2D_OK;
-    if (bad || rename(tmp, o->xdmf) != 0) {
+    if (bad)
         rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot write: %s", o->xdmf, strerror(errno));
-        remove(tmp);
-    }
-    free(tmp);
+    else
+        rc = sph2d_replace_commit(&rep, 1, err);
+    sph2d_replace_end(&rep);
     return rc;
 }
 
@@ -418,8 +431,8 @@ static int write_series(sph2d_output *o, const sph2d_case *c, sph2d_error *err)
 }
 
 /* A new output for the case's counts, every handle invalid, its names made (path, XDMF
- * sidecar, the base name XDMF refers to); NULL when out of memory. */
-static sph2d_output *output_new(const char *path, const sph2d_case *c)
+ * sidecar, the base name XDMF refers to, the case file to keep); NULL when out of memory. */
+static sph2d_output *output_new(const char *path, const sph2d_case *c, const char *keep)
 {
     sph2d_output *o = calloc(1, sizeof *o);
     if (o == NULL)
@@ -429,6 +442,7 @@ static sph2d_output *output_new(const char *path, const sph2d_case *c)
         o->diag[k] = H5I_INVALID_HID;
     for (int k = 0; k < N_BODY; k++)
         o->body[k] = H5I_INVALID_HID;
+    o->rep.fd = o->rep.old_fd = o->lock_fd = -1;
     o->n_bodies = c->n_bodies;
     o->n = c->n;
     o->n_pressure = c->probes.n_pressure;
@@ -437,16 +451,38 @@ static sph2d_output *output_new(const char *path, const sph2d_case *c)
     o->path = strdup(path);
     o->xdmf = sph2d_sidecar_path(path, ".xdmf", ".xdmf");
     o->h5ref = xml_escape(base ? base + 1 : path);
+    o->keep = keep && *keep ? strdup(keep) : NULL;
     o->body_row = malloc((c->n_bodies ? c->n_bodies : 1) * sizeof *o->body_row);
-    if (o->path == NULL || o->xdmf == NULL || o->h5ref == NULL || o->body_row == NULL) {
+    if (o->path == NULL || o->xdmf == NULL || o->h5ref == NULL || o->body_row == NULL ||
+        (keep && *keep && o->keep == NULL)) {
         release(o);
         return NULL;
     }
     return o;
 }
 
-/* Creates path (refused when it exists unless overwrite, so that a finished run is never
- * lost by a repeated command) with status "running".  On failure nothing is left behind. */
+/* The output and the files named after it (its XDMF sidecar, its restart file) are regular
+ * files or absent, and none of them is the case file. */
+static int check_names(const char *path, const char *case_path, sph2d_error *err)
+{
+    const char *keep[1] = {case_path};
+    char *xdmf = sph2d_sidecar_path(path, ".xdmf", ".xdmf");
+    char *restart = sph2d_sidecar_path(path, ".restart.h5", ".restart");
+    int rc = xdmf && restart ? SPH2D_OK : sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory", path);
+    if (rc == SPH2D_OK)
+        rc = sph2d_replace_check(path, keep, 1, err);
+    if (rc == SPH2D_OK)
+        rc = sph2d_replace_check(xdmf, keep, 1, err);
+    if (rc == SPH2D_OK)
+        rc = sph2d_replace_check(restart, keep, 1, err);
+    free(xdmf);
+    free(restart);
+    return rc;
+}
+
+/* Makes the new file beside path (refused when path exists unless overwrite, so that a
+ * finished run is never lost by a repeated command, and when another run writes it) with
+ * status "running"; its first frame renames it onto path.  On failure path is untouched. */
 int sph2d_output_open_sized(const char *path, int overwrite, const sph2d_case *c,
                             const sph2d_provenance *prov, size_t prov_size, sph2d_output **out,
                             sph2d_error *err)
@@ -461,23 +497,31 @@ int sph2d_output_open_sized(const char *path, int overwrite, const sph2d_case *c
                                path == NULL ? "path" : c == NULL ? "case" : "output pointer");
     if (sph2d_case_layout(c, path, err) != SPH2D_OK)
         return SPH2D_ERR_ABI;
-    if (!overwrite && access(path, F_OK) == 0)
-        return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s exists (use --overwrite)", path);
-    sph2d_output *o = output_new(path, c);
-    if (o == NULL)
+    const char *case_path = prov && prov->case_path && *prov->case_path ? prov->case_path : NULL;
+    int rc = check_names(path, case_path, err);
+    if (rc != SPH2D_OK)
+        return rc;
+    sph2d_replace rep;
+    const char *keep[1] = {case_path};
+    if ((rc = sph2d_replace_begin(&rep, path, overwrite, keep, 1, err)) != SPH2D_OK)
+        return rc;
+    sph2d_output *o = output_new(rep.target, c, case_path);
+    if (o == NULL) {
+        sph2d_replace_end(&rep);
         return sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory", path);
+    }
+    o->rep = rep;
+    o->replacing = 1;
+    o->overwrite = overwrite;
 
     sph2d_h5_quiet q;
     sph2d_h5_quiet_begin(&q);
-    int rc = SPH2D_OK;
-    /* EXCL closes the window between the access() above and the creation */
-    o->file = sph2d_h5_create(path, overwrite ? H5F_ACC_TRUNC : H5F_ACC_EXCL, SPH2D_H5_LAYOUT_OUTPUT);
+    /* the empty file that sph2d_replace_begin made, this process's own */
+    o->file = sph2d_h5_create(o->rep.tmp, H5F_ACC_TRUNC, SPH2D_H5_LAYOUT_OUTPUT);
     if (o->file < 0) {
-        int e = errno; /* before access() below sets its own */
-        rc = access(path, F_OK) == 0 && !overwrite
-                 ? sph2d_error_set(err, SPH2D_ERR_INPUT, "%s exists (use --overwrite)", path)
-                 : sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot create%s%s", path,
-                                   e ? ": " : "", e ? strerror(e) : "");
+        int e = errno;
+        rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot create%s%s", path, e ? ": " : "",
+                             e ? strerror(e) : "");
         release(o);
         sph2d_h5_quiet_end(&q);
         return rc;
@@ -494,17 +538,21 @@ int sph2d_output_open_sized(const char *path, int overwrite, const sph2d_case *c
         rc = write_series(o, c, err);
     if (rc == SPH2D_OK && H5Fflush(o->file, H5F_SCOPE_GLOBAL) < 0)
         rc = io_fail(o, err, "(flush)");
-    /* an empty collection replaces the sidecar of an overwritten run, whose frames are gone */
-    if (rc == SPH2D_OK)
-        rc = write_xdmf(o, err);
-    if (rc != SPH2D_OK) {
+    if (rc != SPH2D_OK)
         release(o);
-        remove(path);
-    } else {
+    else
         *out = o;
-    }
     sph2d_h5_quiet_end(&q);
     return rc;
+}
+
+/* Once the first frame is on disk: the new file takes the target's name, and the XDMF
+ * sidecar (an empty collection until then) follows. */
+static int commit(sph2d_output *o, sph2d_error *err)
+{
+    if (!o->replacing || o->rep.committed)
+        return SPH2D_OK;
+    return sph2d_replace_commit(&o->rep, o->overwrite, err);
 }
 
 /* ------------------------------------------------------------------ resume */
@@ -538,7 +586,7 @@ int sph2d_output_resume(const char *path, const sph2d_case *c, size_t frames, ui
     if (sph2d_h5_superblock_version(path) < 2)
         return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: not an output file of format %d", path,
                                SPH2D_OUTPUT_FORMAT_VERSION);
-    sph2d_output *o = output_new(path, c);
+    sph2d_output *o = output_new(path, c, NULL);
     if (o != NULL) {
         o->rows = rows;
         o->cap_frames = frames + 64;
@@ -549,9 +597,14 @@ int sph2d_output_resume(const char *path, const sph2d_case *c, size_t frames, ui
     }
     if (o == NULL)
         return sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory", path);
+    /* written in place: under the lock another run's replacement of path checks */
+    int rc = sph2d_lock_in_place(path, NULL, 0, &o->lock_fd, err);
+    if (rc != SPH2D_OK) {
+        release(o);
+        return rc;
+    }
     sph2d_h5_quiet q;
     sph2d_h5_quiet_begin(&q);
-    int rc = SPH2D_OK;
     hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
     if (fapl >= 0 && H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18) >= 0)
         o->file = H5Fopen(path, H5F_ACC_RDWR, fapl);
@@ -716,6 +769,8 @@ int sph2d_output_frame(sph2d_output *o, double time, int64_t step, size_t n, con
     if (H5Fflush(o->file, H5F_SCOPE_GLOBAL) < 0)
         rc = io_fail(o, err, "(flush)");
     if (rc == SPH2D_OK)
+        rc = commit(o, err);
+    if (rc == SPH2D_OK)
         rc = write_xdmf(o, err);
     sph2d_h5_quiet_end(&q);
     return rc;
@@ -832,6 +887,16 @@ int sph2d_output_close(sph2d_output *o, int status, const char *message, int64_t
     /* the flush writes the samples taken since the last frame */
     if (H5Fflush(o->file, H5F_SCOPE_GLOBAL) < 0 && rc == SPH2D_OK)
         rc = io_fail(o, err, "(flush)");
+    /* A run that fails before its first frame leaves a target that existed as it was
+     * (release removes the new file), and one that did not exist with the failed run's
+     * record (status, message), never replacing a file made since; a run that completes
+     * without a frame still replaces it. */
+    if (status == SPH2D_OK && rc == SPH2D_OK) {
+        rc = commit(o, err);
+    } else if (o->replacing && !o->rep.replaces && rc == SPH2D_OK) {
+        sph2d_error ignored = {0};
+        sph2d_replace_commit(&o->rep, 0, &ignored);
+    }
     char *path = strdup(o->path);
     if (release(o) < 0 && rc == SPH2D_OK)
         rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot close%s%s",

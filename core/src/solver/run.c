@@ -229,18 +229,23 @@ static int run_case(const sph2d_case *c, sph2d_registry *r, const char *out_path
         if (opt->progress)
             opt->progress(opt->progress_user, s->time, t_end, s->step);
     }
-    /* the last state is always in the file (for an instability: the state that failed); an
-     * interrupted run's checkpoint is that of this last frame, a failed one's stays the
-     * last good frame's */
+    /* The last state is always kept.  An interrupted run that can be resumed keeps it in
+     * the restart file alone, without a frame, so that the resumed run writes the frames
+     * and samples an uninterrupted one writes, bit for bit (a frame at the interrupt time
+     * would be one more, and renumber the later ones).  Otherwise it is a last frame (for an
+     * instability: the state that failed), and a failed run's checkpoint stays the last
+     * good frame's. */
     if (w.out && w.last_frame_step != s->step) {
         sph2d_error ignored = {0};
-        int frc = write_frame(&w, s, rc == SPH2D_OK ? err : &ignored);
-        if (frc == SPH2D_OK && (rc == SPH2D_OK || rc == SPH2D_ERR_INTERRUPTED)) {
-            frc = write_checkpoint(&w, s, &ck, restart, next_frame, next_sample,
-                                   rc == SPH2D_OK ? err : &ignored);
+        if (rc == SPH2D_ERR_INTERRUPTED && restart) {
+            write_checkpoint(&w, s, &ck, restart, next_frame, next_sample, &ignored);
+        } else {
+            int frc = write_frame(&w, s, rc == SPH2D_OK ? err : &ignored);
+            if (frc == SPH2D_OK && rc == SPH2D_OK)
+                frc = write_checkpoint(&w, s, &ck, restart, next_frame, next_sample, err);
+            if (rc == SPH2D_OK)
+                rc = frc;
         }
-        if (rc == SPH2D_OK)
-            rc = frc;
     }
     if (w.out) {
         sph2d_error cerr = {0};
