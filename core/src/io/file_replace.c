@@ -98,14 +98,18 @@ int sph2d_replace_check(const char *path, const char *const *keep, size_t n_keep
 }
 
 /* A write lock over the whole file of fd (a read lock when fd is read-only): 0, or -1 with
- * errno EAGAIN when another open description holds a conflicting one. */
+ * errno EAGAIN when another open description holds a conflicting one.  A file system that
+ * has no such locks (some network ones) counts as unlocked: the rename still protects the
+ * target from a failed run, only two runs started on one output are then not told apart. */
 static int lock_file(int fd, int write)
 {
     struct flock fl;
     memset(&fl, 0, sizeof fl);
     fl.l_type = write ? F_WRLCK : F_RDLCK;
     fl.l_whence = SEEK_SET;
-    return fcntl(fd, F_OFD_SETLK, &fl);
+    if (fcntl(fd, F_OFD_SETLK, &fl) == 0)
+        return 0;
+    return errno == EINVAL || errno == ENOLCK || errno == EOPNOTSUPP || errno == ENOSYS ? 0 : -1;
 }
 
 /* Opens the existing regular file path (not a kept one) and locks it: *fd, SPH2D_OK; the
@@ -141,7 +145,7 @@ static int open_locked(const char *path, const char *const *keep, size_t n_keep,
                                      "%s is being written by another sph2d run: not replaced", path)
                    : sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot lock: %s", path, strerror(e));
     }
-    if (flock(f, LOCK_SH | LOCK_NB) != 0) {
+    if (flock(f, LOCK_SH | LOCK_NB) != 0 && errno != ENOLCK && errno != EINVAL && errno != EOPNOTSUPP) {
         int e = errno;
         close(f);
         return e == EWOULDBLOCK
