@@ -2,8 +2,17 @@
 #ifndef SPH2D_LOG_H
 #define SPH2D_LOG_H
 
+#include <stddef.h>
+
 /* Passes one message to the handler, or drops it when none is set. */
 __attribute__((visibility("hidden"))) void sph2d_log_message(int level, const char *source,
                                                               const char *message);
+
+/* A value of a file (len bytes, NULs included) quoted for a message, into buf: "text" with
+ * NUL, control characters, '"' and '\\' escaped (\0, \n, \x01, ...); when that does not fit in
+ * size bytes (at least 64), its beginning and end around " ... ", then its length:
+ * "abc ... xyz" (5000 bytes).  Returns buf. */
+__attribute__((visibility("hidden"))) const char *sph2d_quote(char *buf, size_t size, const char *s,
+                                                              size_t len);
 
 #endif

@@ -436,7 +436,10 @@ static void assert_contains(const char *text, const char *const *subs)
 /* ------------------------------------------------------------------ file edits */
 
 /* One change to a written case file. */
-typedef enum { E_NONE, E_REMOVE_FILE, E_DEL_LINK, E_DEL_ATTR, E_NEW_GROUP, E_ATTR, E_DSET } edit_op;
+typedef enum {
+    E_NONE, E_REMOVE_FILE, E_DEL_LINK, E_DEL_ATTR, E_NEW_GROUP, E_ATTR, E_DSET,
+    E_SOFT_LINK, E_HARD_LINK, E_EXT_LINK /* link path to s (in the file attr for E_EXT_LINK) */
+} edit_op;
 /* The stored type of the values of E_ATTR and E_DSET; T_STR: fixed-length strings of
  * strlen(s) bytes (as format 2 writes them); T_VSTR: a variable-length string attribute (as
  * format 1 did, refused now). */
@@ -457,6 +460,7 @@ typedef struct file_edit {
     const double *vals;    /* or vals[i] when vals is given, */
     const edit_poke *poke; /* but poke->v at index poke->i when poke is given */
     const char *s;         /* T_STR */
+    size_t slen;           /* T_STR: the length of s when it holds NULs (0: strlen) */
     int plain;             /* E_DSET: stored without checksum, as format 1 did */
 } file_edit;
 
@@ -465,6 +469,12 @@ typedef struct file_edit {
 #define NEW_GROUP(p) {.op = E_NEW_GROUP, .path = (p)}
 #define ATTR(o, a, t, v) {.op = E_ATTR, .path = (o), .attr = (a), .type = (t), .fill = (v)}
 #define ATTR_STR(o, a, v) {.op = E_ATTR, .path = (o), .attr = (a), .type = T_STR, .s = (v)}
+/* a string literal with NULs inside, stored whole */
+#define ATTR_STRN(o, a, v)                                                                       \
+    {.op = E_ATTR, .path = (o), .attr = (a), .type = T_STR, .s = (v), .slen = sizeof(v) - 1}
+#define SOFT_LINK(p, to) {.op = E_SOFT_LINK, .path = (p), .s = (to)}
+#define HARD_LINK(p, to) {.op = E_HARD_LINK, .path = (p), .s = (to)}
+#define EXT_LINK(p, file, to) {.op = E_EXT_LINK, .path = (p), .attr = (file), .s = (to)}
 #define ATTR_PAIR(o, a, v0, v1)                                                                  \
     {.op = E_ATTR, .path = (o), .attr = (a), .type = T_F64, .dims = {2},                        \
      .vals = (const double[]){v0, v1}}
@@ -485,7 +495,8 @@ static void put_edit_values(hid_t f, const file_edit *ed)
 {
     int rank = ed->dims[1] > 0 ? 2 : 1;
     hsize_t n = (ed->dims[0] ? ed->dims[0] : 1) * (rank == 2 ? ed->dims[1] : 1);
-    size_t width = ed->type == T_STR ? strlen(ed->s) : 8;
+    size_t slen = ed->type == T_STR ? (ed->slen ? ed->slen : strlen(ed->s)) : 0;
+    size_t width = ed->type == T_STR ? slen : 8;
     if (ed->type == T_STR && width == 0)
         width = 1; /* "" as its terminating byte */
     unsigned char *buf = calloc((size_t)n, width ? width : 1);
@@ -499,7 +510,7 @@ static void put_edit_values(hid_t f, const file_edit *ed)
         else if (ed->type == T_I32)
             ((int32_t *)buf)[i] = (int32_t)v;
         else if (ed->type == T_STR)
-            memcpy(buf + i * width, ed->s, strlen(ed->s));
+            memcpy(buf + i * width, ed->s, slen);
     }
     const hid_t native[3] = {H5T_NATIVE_DOUBLE, H5T_NATIVE_INT64, H5T_NATIVE_INT32};
     int str = ed->type == T_STR || ed->type == T_VSTR;
@@ -540,7 +551,13 @@ static void apply_edit(const char *path, const file_edit *ed)
         hid_t g = H5Gcreate2(f, ed->path, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
         assert_true(g >= 0);
         H5Gclose(g);
-    } else
+    } else if (ed->op == E_SOFT_LINK)
+        assert_true(H5Lcreate_soft(ed->s, f, ed->path, H5P_DEFAULT, H5P_DEFAULT) >= 0);
+    else if (ed->op == E_HARD_LINK)
+        assert_true(H5Lcreate_hard(f, ed->s, f, ed->path, H5P_DEFAULT, H5P_DEFAULT) >= 0);
+    else if (ed->op == E_EXT_LINK)
+        assert_true(H5Lcreate_external(ed->attr, ed->s, f, ed->path, H5P_DEFAULT, H5P_DEFAULT) >= 0);
+    else
         put_edit_values(f, ed);
     H5Fclose(f);
 }
@@ -743,6 +760,12 @@ static void test_accepted_variants(void **state)
     H5Gclose(g);
     put_attr(f, ".", "title", t, 0, "Tit ");
     H5Tclose(t);
+    /* NULs followed by nothing but NULs are padding, also in a null-terminated type */
+    t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, 10);
+    H5Tset_strpad(t, H5T_STR_NULLTERM);
+    put_attr(f, "parameters", "integrator", t, 0, "verlet\0\0\0\0");
+    H5Tclose(t);
     H5Fclose(f);
     sph2d_case c;
     read_case(path, &c);
@@ -756,7 +779,50 @@ static void test_accepted_variants(void **state)
     assert_null(c.probes.psupport);
     assert_true(sph2d_probe_support(&c.probes, 1) == 1.0);
     assert_string_equal(c.title, "Tit");
+    assert_int_equal(c.params.integrator, SPH2D_INTEGRATOR_VERLET);
     sph2d_case_free(&c);
+}
+
+/* A message longer than sph2d_error's record (a case file deep in folders) keeps its beginning,
+ * the file, and its end, the file's name, the field, the value and the reason: the middle is
+ * left out, and says how much. */
+static void test_long_messages(void **state)
+{
+    (void)state;
+    char dir[4096], path[4096];
+    tmp_path(dir, sizeof dir, "long-path");
+    char cmd[4200];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir); /* the folders of an earlier run */
+    assert_int_equal(system(cmd), 0);
+    assert_int_equal(mkdir(dir, 0700), 0);
+    char part[201];
+    memset(part, 'd', 200);
+    part[200] = '\0';
+    for (int k = 0; k < 12; k++) {
+        size_t len = strlen(dir);
+        snprintf(dir + len, sizeof dir - len, "/%s", part);
+        assert_int_equal(mkdir(dir, 0700), 0);
+    }
+    snprintf(path, sizeof path, "%s/case.h5", dir);
+    sph2d_error e = {0};
+    assert_true(strlen(path) > sizeof e.message);
+    sph2d_case c;
+    make_case(&c);
+    write_case(path, &c);
+    sph2d_case_free(&c);
+    apply_edit(path, &(const file_edit)ATTR_STR("/parameters", "integrator", "leapfrog"));
+    assert_int_equal(sph2d_case_read(path, &c, &e), SPH2D_ERR_INPUT);
+    if (getenv("SPH2D_TEST_VERBOSE"))
+        print_message("%s\n", e.message);
+    assert_int_equal(strncmp(e.message, path, 500), 0);
+    assert_non_null(strstr(e.message, " bytes left out ...] "));
+    const char *end = "dddd/case.h5: /parameters/integrator = \"leapfrog\": must be one of symplectic/verlet";
+    size_t ml = strlen(e.message), el = strlen(end);
+    assert_true(ml >= el);
+    assert_string_equal(e.message + ml - el, end);
+    tmp_path(dir, sizeof dir, "long-path");
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    assert_int_equal(system(cmd), 0);
 }
 
 /* ------------------------------------------------------------------ refusals */
@@ -882,6 +948,10 @@ typedef struct bad_input {
 #define INPUT SPH2D_ERR_INPUT
 #define K11 "kkkkkkkkkkk"
 #define LONG_ID K11 K11 K11 K11 K11 K11 K11 K11 K11 /* 99 characters */
+#define X10 "xxxxxxxxxx"
+#define X100 X10 X10 X10 X10 X10 X10 X10 X10 X10 X10
+#define X1000 X100 X100 X100 X100 X100 X100 X100 X100 X100 X100
+#define LONG_VALUE X1000 X1000 X1000 /* 3000 characters */
 
 static const bad_input bad_inputs[] = {
     /* structure */
@@ -951,7 +1021,7 @@ static const bad_input bad_inputs[] = {
      .file = {DEL_ATTR("/", "format_version")}},
     {"format_version", "version_float.h5", INPUT, "/format_version has type float", NULL,
      .file = {ATTR("/", "format_version", T_F64, 1.0)}},
-    {"plugins", "no_eos_id.h5", INPUT, "/plugins/eos: missing attribute id", NULL,
+    {"plugins", "no_eos_id.h5", INPUT, "missing attribute /plugins/eos/id", "the plugin id",
      .file = {DEL_ATTR("/plugins/eos", "id")}},
     {"plugins", "no_rheology.h5", INPUT, "missing group /plugins/rheology", NULL,
      .file = {DEL_LINK("/plugins/rheology")}},
@@ -963,6 +1033,47 @@ static const bad_input bad_inputs[] = {
      .file = {ATTR_STR("/plugins/kernel", "id", LONG_ID)}},
     {"empty_plugin_id", "empty_id.h5", INPUT, "/plugins/rheology/id = \"\"", "required",
      .edit = edit_empty_id},
+    /* a required string is non-empty: an empty contact id would drop the law silently */
+    {"empty_strings", "empty_contact_id.h5", INPUT, "/plugins/contact/id = \"\"",
+     "must not be empty", .file = {NEW_GROUP("/plugins/contact"), ATTR_STR("/plugins/contact", "id", "")}},
+    {"empty_strings", "empty_gauge_name.h5", INPUT, "/probes/height/name[0] = \"\"",
+     "must not be empty", .file = {{.op = E_DSET, .path = "/probes/height/name", .type = T_STR,
+                                    .dims = {1}, .s = ""}}},
+    /* a NUL is padding only when nothing but padding follows it */
+    {"nul_strings", "nul_integrator.h5", INPUT, "/parameters/integrator = \"verlet\\0junk\" holds a NUL",
+     "nothing but padding may follow a NUL",
+     .file = {ATTR_STRN("/parameters", "integrator", "verlet\0junk")}},
+    {"nul_strings", "nul_eos_id.h5", INPUT, "/plugins/eos/id = \"tait\\0\\x01\"", "NUL",
+     .file = {ATTR_STRN("/plugins/eos", "id", "tait\0\1")}},
+    {"nul_strings", "nul_plugin_param.h5", INPUT, "/plugins/eos/mode = \"a\\0b\"", "NUL",
+     .file = {ATTR_STRN("/plugins/eos", "mode", "a\0b")}},
+    {"nul_strings", "nul_title.h5", INPUT, "/title = \"\\0title\"", "NUL",
+     .file = {ATTR_STRN("/", "title", "\0title")}},
+    {"nul_strings", "nul_probe_name.h5", INPUT, "/probes/pressure/name[0] = \"p\\0 1\"", "NUL",
+     .file = {{.op = E_DSET, .path = "/probes/pressure/name", .type = T_STR, .dims = {2},
+               .s = "p\0 1", .slen = 4}}},
+    {"nul_strings", "nul_body_motion.h5", INPUT, "/bodies/1/motion = \"free\\0imposed\"", "NUL",
+     .edit = bodyform, .file = {ATTR_STRN("/bodies/1", "motion", "free\0imposed")}},
+    {"nul_strings", "nul_body_name.h5", INPUT, "/bodies/1/name = \"b\\0\\0c\"", "NUL",
+     .edit = bodyform, .file = {ATTR_STRN("/bodies/1", "name", "b\0\0c")}},
+    /* a long value is shown elided in its middle, with its length, before the reason */
+    {"long_values", "long_integrator.h5", INPUT, "/parameters/integrator = \"xxx",
+     "xxx\" (3000 bytes): must be one of symplectic/verlet",
+     .file = {ATTR_STR("/parameters", "integrator", LONG_VALUE)}},
+    {"long_values", "long_id_3000.h5", INPUT, "/plugins/kernel/id = \"xxx",
+     "xxx\" (3000 bytes): longer than 63 characters", .file = {ATTR_STR("/plugins/kernel", "id", LONG_VALUE)}},
+    /* nothing but the file's own objects, each under one name; the links are not followed
+     * (the external link's file does not exist) */
+    {"links", "soft_link.h5", INPUT, "/particles/x is a soft link to /particles/y",
+     "sph2d reads only objects stored in the file itself",
+     .file = {DEL_LINK("/particles/x"), SOFT_LINK("/particles/x", "/particles/y")}},
+    {"links", "external_link.h5", INPUT, "/particles/x is an external link to /x in no-such-file.h5",
+     "checksums cover its own bytes",
+     .file = {DEL_LINK("/particles/x"), EXT_LINK("/particles/x", "no-such-file.h5", "/x")}},
+    {"links", "hard_link.h5", INPUT, "/extra is one of the 2 names (hard links) of one object",
+     "each under one name", .file = {HARD_LINK("/extra", "/particles/x")}},
+    {"links", "hard_link_group.h5", INPUT, "/plugins is one of the 2 names", NULL,
+     .file = {HARD_LINK("/plugins/again", "/plugins")}},
     /* values */
     {"nan_x", "nan_x.h5", INPUT, "/particles/x[3] = nan", "must be finite", .edit = edit_nan_x},
     {"inf_vx", "inf_vx.h5", INPUT, "/particles/vx[5] = inf", "must be finite", .edit = edit_inf_vx},
@@ -1752,6 +1863,7 @@ int main(void)
         T(test_round_trip),
         T(test_minimal_case),
         T(test_accepted_variants),
+        T(test_long_messages),
         BAD(missing_file),
         BAD(missing_dataset),
         BAD(missing_group),
@@ -1770,6 +1882,10 @@ int main(void)
         BAD(checksums),
         BAD(plugins),
         BAD(empty_plugin_id),
+        BAD(empty_strings),
+        BAD(nul_strings),
+        BAD(long_values),
+        BAD(links),
         BAD(nan_x),
         BAD(inf_vx),
         BAD(mass),

@@ -180,7 +180,7 @@ static size_t count_choices(const char *choices)
  * too, but a builder may have set any value). */
 static int check_params(const chk *k, const sph2d_params *p)
 {
-    char where[1024];
+    char where[4200]; /* a path up to PATH_MAX */
     snprintf(where, sizeof where, "%s: /parameters", k->where);
     size_t nrow;
     const sph2d_core_param *rows = sph2d_core_params(&nrow);

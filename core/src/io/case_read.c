@@ -9,17 +9,28 @@
 
 #include "case_reader.h"
 #include "layout.h"
+#include "log.h"
 
 /* ================================================================== the reader's helpers */
 
 int rd_bad(const rd *r, const char *fmt, ...)
 {
-    char msg[1900];
+    /* formatted whole: sph2d_error_set shortens a long message in its middle, so that the
+     * reason at its end is never lost */
+    char small[512], *msg = small;
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
+    int len = vsnprintf(small, sizeof small, fmt, ap);
     va_end(ap);
-    return sph2d_error_set(r->err, SPH2D_ERR_INPUT, "%s: %s", r->path, msg);
+    if (len >= (int)sizeof small && (msg = malloc((size_t)len + 1)) != NULL) {
+        va_start(ap, fmt);
+        vsnprintf(msg, (size_t)len + 1, fmt, ap);
+        va_end(ap);
+    }
+    int rc = sph2d_error_set(r->err, SPH2D_ERR_INPUT, "%s: %s", r->path, msg ? msg : small);
+    if (msg != small)
+        free(msg);
+    return rc;
 }
 
 int rd_nomem(const rd *r, const char *what)
@@ -36,8 +47,34 @@ int rd_h5bad(const rd *r, int code, const char *kind, const char *what, const ch
     case SPH2D_H5_TYPE: return rd_bad(r, "%s has the wrong type: expected %s", what, expect);
     case SPH2D_H5_SHAPE: return rd_bad(r, "%s is not a single value: expected %s", what, expect);
     case SPH2D_H5_NOMEM: return rd_nomem(r, what);
+    case SPH2D_H5_NUL: return rd_bad(r, "%s holds a NUL character inside its text: %s", what, RD_NUL_WHY);
     default: return rd_bad(r, "%s cannot be read (damaged file?)", what);
     }
+}
+
+int rd_attr_string(const rd *r, hid_t g, const char *what, const char *name, int required,
+                   const char *expect, char **v)
+{
+    *v = NULL;
+    char *s = NULL;
+    size_t len = 0;
+    int hr = sph2d_h5_attr_text(g, name, &s, &len);
+    if (hr == SPH2D_H5_MISSING)
+        return required ? rd_bad(r, "missing attribute %s (%s)", what, expect) : SPH2D_OK;
+    if (hr != SPH2D_H5_OK)
+        return rd_h5bad(r, hr, "attribute", what, expect);
+    char q[RD_QUOTE];
+    int rc = SPH2D_OK;
+    if (strlen(s) != len)
+        rc = rd_bad(r, "%s = %s holds a NUL character (byte %zu): %s", what,
+                    sph2d_quote(q, sizeof q, s, len), strlen(s), RD_NUL_WHY);
+    else if (required && len == 0)
+        rc = rd_bad(r, "%s = \"\": a required string must not be empty (%s)", what, expect);
+    if (rc == SPH2D_OK)
+        *v = s;
+    else
+        free(s);
+    return rc;
 }
 
 int rd_in_list(const char *name, const char *const *list)
@@ -171,12 +208,30 @@ int rd_vec_read_strings(const rd *r, hid_t g, const char *gpath, const char *nam
     char what[512];
     snprintf(what, sizeof what, "%s/%s", gpath, name);
     *out = calloc(n ? n : 1, sizeof **out);
-    if (*out == NULL)
+    size_t *lens = calloc(n ? n : 1, sizeof *lens);
+    if (*out == NULL || lens == NULL) {
+        free(lens);
         return rd_nomem(r, what);
-    int rc = n > 0 ? sph2d_h5_dset_read_strings(g, name, n, *out) : SPH2D_H5_OK;
+    }
+    int rc = n > 0 ? sph2d_h5_dset_read_strings(g, name, n, *out, lens) : SPH2D_H5_OK;
     if (rc != SPH2D_H5_OK)
-        return rd_h5bad(r, rc, "dataset", what, "strings");
-    return SPH2D_OK;
+        rc = rd_h5bad(r, rc, "dataset", what, "strings");
+    /* each one a name: non-empty, without a NUL inside */
+    for (size_t i = 0; i < n && rc == SPH2D_OK; i++) {
+        char q[RD_QUOTE];
+        if (strlen((*out)[i]) != lens[i])
+            rc = rd_bad(r, "%s[%zu] = %s holds a NUL character (byte %zu): %s", what, i,
+                        sph2d_quote(q, sizeof q, (*out)[i], lens[i]), strlen((*out)[i]), RD_NUL_WHY);
+        else if (lens[i] == 0)
+            rc = rd_bad(r, "%s[%zu] = \"\": must not be empty (a name)", what, i);
+    }
+    if (rc != SPH2D_OK) /* the caller's count is not set yet: the strings are freed here */
+        for (size_t i = 0; i < n; i++) {
+            free((*out)[i]);
+            (*out)[i] = NULL;
+        }
+    free(lens);
+    return rc;
 }
 
 /* Reads the checked integer dataset gpath/name of n values into a new int32 array (*out),
@@ -277,10 +332,7 @@ static int read_root(const rd *r, hid_t file, sph2d_case *c)
         return rd_bad(r, "/format_version = %" PRId64 ": this sph2d reads format version %d", v,
                    SPH2D_CASE_FORMAT_VERSION);
     c->format_version = SPH2D_CASE_FORMAT_VERSION; /* in memory, a case is of the current format */
-    rc = sph2d_h5_attr_string(file, "title", &c->title);
-    if (rc != SPH2D_H5_OK && rc != SPH2D_H5_MISSING)
-        return rd_h5bad(r, rc, "attribute", "/title", "a string");
-    return SPH2D_OK;
+    return rd_attr_string(r, file, "/title", "title", 0, "a string", &c->title);
 }
 
 /* ------------------------------------------------------------------ particles */
@@ -389,7 +441,7 @@ static size_t choice_index(const char *choices, const char *v)
 static int read_param(const rd *r, hid_t g, const sph2d_core_param *row, sph2d_params *p)
 {
     const sph2d_param_spec *sp = &row->spec;
-    char what[256], where[1024];
+    char what[256], where[4200]; /* a path up to PATH_MAX */
     snprintf(what, sizeof what, "/parameters/%s", sp->name);
     snprintf(where, sizeof where, "%s: /parameters", r->path);
     char *field = (char *)p + row->offset;
@@ -410,12 +462,12 @@ static int read_param(const rd *r, hid_t g, const sph2d_core_param *row, sph2d_p
             return rd_bad(r, "%s has type %s: expected a string (%s)", what, sph2d_h5_class_name(cls),
                        ch);
         char *s = NULL;
-        rc = sph2d_h5_attr_string(g, sp->name, &s);
-        if (rc != SPH2D_H5_OK)
-            return rd_h5bad(r, rc, "attribute", what, "a string");
+        if ((rc = rd_attr_string(r, g, what, sp->name, 1, "a string", &s)) != SPH2D_OK)
+            return rc;
         size_t idx = row->choices ? choice_index(row->choices, s) : (size_t)-1;
         if (idx == (size_t)-1) {
-            rc = rd_bad(r, "%s = \"%s\": must be one of %s", what, s, ch);
+            char q[RD_QUOTE];
+            rc = rd_bad(r, "%s = %s: must be one of %s", what, sph2d_quote(q, sizeof q, s, strlen(s)), ch);
             free(s);
             return rc;
         }
@@ -503,23 +555,23 @@ static int read_choice(const rd *r, hid_t g, const char *gpath, sph2d_plugin_cho
     char what[256];
     snprintf(what, sizeof what, "%s/id", gpath);
     char *s = NULL;
-    int rc = sph2d_h5_attr_string(g, "id", &s);
-    if (rc == SPH2D_H5_MISSING)
-        return rd_bad(r, "%s: missing attribute id (the plugin id, a string)", gpath);
-    if (rc != SPH2D_H5_OK)
-        return rd_h5bad(r, rc, "attribute", what, "a string (the plugin id)");
+    /* required and non-empty: the in-memory case's "" means "no plugin of this kind" */
+    int rc = rd_attr_string(r, g, what, "id", 1, "the plugin id, a string", &s);
+    if (rc != SPH2D_OK)
+        return rc;
     if (strlen(s) >= sizeof ch->id) {
-        rc = rd_bad(r, "%s = \"%.80s...\": longer than %zu characters", what, s, sizeof ch->id - 1);
+        char q[RD_QUOTE];
+        rc = rd_bad(r, "%s = %s: longer than %zu characters", what, sph2d_quote(q, sizeof q, s, strlen(s)),
+                    sizeof ch->id - 1);
         free(s);
         return rc;
     }
     memcpy(ch->id, s, strlen(s) + 1);
     free(s);
     snprintf(what, sizeof what, "%s/file", gpath);
-    rc = sph2d_h5_attr_string(g, "file", &s);
-    if (rc != SPH2D_H5_OK && rc != SPH2D_H5_MISSING)
-        return rd_h5bad(r, rc, "attribute", what, "a string (a shared object to load)");
-    if (rc == SPH2D_H5_OK) {
+    if ((rc = rd_attr_string(r, g, what, "file", 0, "a string (a shared object to load)", &s)) != SPH2D_OK)
+        return rc;
+    if (s != NULL) {
         if (s[0] != '\0')
             ch->file = s; /* "" means no explicit object, like an absent attribute */
         else
@@ -557,8 +609,9 @@ static int read_choice(const rd *r, hid_t g, const char *gpath, sph2d_plugin_cho
                 st = sph2d_paramset_set_double(ch->params, nm, v);
         } else if (cls == H5T_STRING) {
             char *v = NULL;
-            if ((hr = sph2d_h5_attr_string(g, nm, &v)) == SPH2D_H5_OK)
-                st = sph2d_paramset_set_string(ch->params, nm, v);
+            if ((rc = rd_attr_string(r, g, what, nm, 0, "a string", &v)) != SPH2D_OK)
+                break;
+            st = sph2d_paramset_set_string(ch->params, nm, v);
             free(v);
         } else {
             rc = rd_bad(r, "%s has type %s: a plugin parameter is a number or a string", what,

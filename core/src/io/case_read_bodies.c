@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "case_reader.h"
+#include "log.h"
 
 /* The groups of `gpath` (named 0 to n-1) and their count; *g is left open (or invalid when
  * the group is absent). */
@@ -48,17 +49,17 @@ static int choice_attr(const rd *r, hid_t g, const char *gpath, const char *name
     char what[300], list[128];
     snprintf(what, sizeof what, "%s/%s", gpath, name);
     rd_join(list, sizeof list, choices);
-    char *v = NULL;
-    int hr = sph2d_h5_attr_string(g, name, &v);
-    if (hr == SPH2D_H5_MISSING)
-        return required ? rd_bad(r, "missing attribute %s (one of %s)", what, list) : SPH2D_OK;
-    if (hr != SPH2D_H5_OK)
-        return rd_h5bad(r, hr, "attribute", what, "a string");
+    char *v = NULL, expect[160], q[RD_QUOTE];
+    snprintf(expect, sizeof expect, "one of %s", list);
+    int rc = rd_attr_string(r, g, what, name, required, expect, &v);
+    if (rc != SPH2D_OK || v == NULL)
+        return rc;
     int found = -1;
     for (int k = 0; choices[k] != NULL; k++)
         if (strcmp(v, choices[k]) == 0)
             found = k;
-    int rc = found >= 0 ? SPH2D_OK : rd_bad(r, "%s = \"%s\": must be one of %s", what, v, list);
+    if (found < 0)
+        rc = rd_bad(r, "%s = %s: must be one of %s", what, sph2d_quote(q, sizeof q, v, strlen(v)), list);
     if (found >= 0)
         *idx = found;
     free(v);
@@ -127,9 +128,8 @@ static int read_body(const rd *r, hid_t g, const char *gpath, sph2d_body *b)
         return rc;
     char what[300];
     snprintf(what, sizeof what, "%s/name", gpath);
-    int hr = sph2d_h5_attr_string(g, "name", &b->name);
-    if (hr != SPH2D_H5_OK && hr != SPH2D_H5_MISSING)
-        return rd_h5bad(r, hr, "attribute", what, "a string");
+    if ((rc = rd_attr_string(r, g, what, "name", 0, "a string", &b->name)))
+        return rc;
     if ((rc = choice_attr(r, g, gpath, "motion", 1, motions, &b->motion)))
         return rc;
     const int is_free = b->motion == SPH2D_BODY_FREE;
@@ -167,7 +167,7 @@ static int read_body(const rd *r, hid_t g, const char *gpath, sph2d_body *b)
     }
     int64_t fixed = 0;
     snprintf(what, sizeof what, "%s/fixed", gpath);
-    hr = sph2d_h5_attr_int64(g, "fixed", &fixed);
+    int hr = sph2d_h5_attr_int64(g, "fixed", &fixed);
     if (hr != SPH2D_H5_OK && hr != SPH2D_H5_MISSING)
         return rd_h5bad(r, hr, "attribute", what, "an integer mask: 1 x, 2 y, 4 rotation");
     if (hr == SPH2D_H5_OK && !is_free)

@@ -17,11 +17,21 @@ typedef struct rd {
 
 /* SPH2D_ERR_INPUT with "path: message". */
 SPH2D_HIDDEN int rd_bad(const rd *r, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* Why a NUL inside a string is refused (messages end with it), and the size of a quoted value
+ * in a message (sph2d_quote: longer ones are shown elided in their middle, with their length). */
+#define RD_NUL_WHY "a string's text ends at its padding (NULs or spaces), so nothing but padding may follow a NUL"
+#define RD_QUOTE 512
 /* SPH2D_ERR_NOMEM naming what was being read. */
 SPH2D_HIDDEN int rd_nomem(const rd *r, const char *what);
 /* The message for an h5io helper's failure code on `what` ("/parameters/h"); `expect` says
  * what the field should be ("a number"). */
 SPH2D_HIDDEN int rd_h5bad(const rd *r, int code, const char *kind, const char *what, const char *expect);
+/* String attribute `name` of g (the field `what`, "/plugins/eos/id") into *v, malloc'ed; NULL
+ * when absent and not `required`.  Refused with a message: absent or "" when required (a
+ * required string is non-empty; `expect` says what it is), a NUL inside its text, and what
+ * rd_h5bad refuses. */
+SPH2D_HIDDEN int rd_attr_string(const rd *r, hid_t g, const char *what, const char *name, int required,
+                                const char *expect, char **v);
 /* 1 when name is in the NULL-terminated list. */
 SPH2D_HIDDEN int rd_in_list(const char *name, const char *const *list);
 /* The list joined with ", " into buf (truncated to size). */
@@ -47,7 +57,8 @@ SPH2D_HIDDEN int rd_vec_info(const rd *r, hid_t g, const char *gpath, const char
 /* Reads the checked numeric dataset gpath/name of n values into a new array (*out). */
 SPH2D_HIDDEN int rd_vec_read_f64(const rd *r, hid_t g, const char *gpath, const char *name, size_t n,
                                  double **out);
-/* Reads the checked string dataset gpath/name of n values into a new array (*out). */
+/* Reads the checked string dataset gpath/name of n names into a new array (*out): each
+ * non-empty, without a NUL inside (on a refusal the strings are freed, the array is not). */
 SPH2D_HIDDEN int rd_vec_read_strings(const rd *r, hid_t g, const char *gpath, const char *name,
                                      size_t n, char ***out);
 /* Reads the checked integer dataset gpath/name of n values, each -1 (fixed) or the index of a

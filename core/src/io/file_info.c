@@ -219,7 +219,7 @@ static void print_samples(FILE *out, hid_t file)
             size_t m = (size_t)info.dims[0];
             fprintf(out, "  %s %zu", label[k], m);
             char **s = m ? calloc(m, sizeof *s) : NULL;
-            if (s && sph2d_h5_dset_read_strings(pg, names[k], m, s) == SPH2D_H5_OK)
+            if (s && sph2d_h5_dset_read_strings(pg, names[k], m, s, NULL) == SPH2D_H5_OK)
                 for (size_t j = 0; j < m; j++)
                     fprintf(out, "%s%s", j ? ", " : ": ", s[j]);
             sph2d_h5_names_free(s, m);

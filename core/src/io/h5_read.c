@@ -1,11 +1,14 @@
 /* The HDF5 read helpers of h5io.h: attributes, datasets and names, with status codes, never messages. */
 #include <errno.h>
+#include <fcntl.h>
 #include <inttypes.h>
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "h5io.h"
 
@@ -25,14 +28,38 @@ void sph2d_h5_quiet_end(const sph2d_h5_quiet *q)
     H5Eset_auto2(H5E_DEFAULT, q->func, q->data);
 }
 
+/* What path is when it is not a regular file, or NULL; errno when it cannot be opened.
+ * Opened without blocking: a FIFO's open would wait for a writer. */
+static const char *not_regular(const char *path, int *error)
+{
+    *error = 0;
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    struct stat st;
+    if (fd < 0 || fstat(fd, &st) != 0) {
+        *error = errno ? errno : EIO;
+        if (fd >= 0)
+            close(fd);
+        return NULL;
+    }
+    close(fd);
+    return S_ISREG(st.st_mode) ? NULL
+           : S_ISDIR(st.st_mode) ? "a directory"
+           : S_ISFIFO(st.st_mode) ? "a FIFO"
+           : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
+           : S_ISSOCK(st.st_mode) ? "a socket"
+                                  : "not a regular file";
+}
+
 int sph2d_h5_open_read(const char *path, int unlocked, hid_t *file, sph2d_error *err)
 {
     *file = H5I_INVALID_HID;
-    /* fopen first: HDF5's own failure would not tell a missing file from a damaged one */
-    FILE *f = fopen(path, "rb");
-    if (f == NULL)
-        return sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
-    fclose(f);
+    /* opened first: HDF5's own failure would not tell a missing file from a damaged one */
+    int error;
+    const char *kind = not_regular(path, &error);
+    if (error != 0)
+        return sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot open: %s", path, strerror(error));
+    if (kind != NULL)
+        return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: is %s, not an HDF5 file", path, kind);
     if (H5Fis_hdf5(path) <= 0)
         return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: not an HDF5 file", path);
     hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
@@ -49,8 +76,30 @@ int sph2d_h5_open_read(const char *path, int unlocked, hid_t *file, sph2d_error 
     if (fid < 0)
         return sph2d_error_set(err, SPH2D_ERR_INPUT,
                                "%s: cannot be read as HDF5 (truncated or damaged file?)", path);
+    int rc = sph2d_h5_refuse_foreign(fid, path, err);
+    if (rc != SPH2D_OK) {
+        H5Fclose(fid);
+        return rc;
+    }
     *file = fid;
     return SPH2D_OK;
+}
+
+int sph2d_h5_refuse_foreign(hid_t file, const char *path, sph2d_error *err)
+{
+    char what[1200];
+    int code = sph2d_h5_check_own(file, what, sizeof what);
+    if (code == SPH2D_H5_OK)
+        return SPH2D_OK;
+    if (code != SPH2D_H5_FOREIGN)
+        return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: %s cannot be read (damaged file?)", path,
+                               what);
+    return sph2d_error_set(err, SPH2D_ERR_INPUT,
+                           "%s: %s: sph2d reads only objects stored in the file itself, each "
+                           "under one name (the file's checksums cover its own bytes, not another "
+                           "file's, which may change or be a FIFO that never ends; sph2d's writers "
+                           "make no links to other objects or files)",
+                           path, what);
 }
 
 int sph2d_h5_link_type(hid_t loc, const char *name)
@@ -245,8 +294,10 @@ int sph2d_h5_attr_int64(hid_t obj, const char *name, int64_t *v)
     return attr_read_scalar(obj, name, WANT_INTEGER, H5T_NATIVE_INT64, v);
 }
 
-/* A memory string type matching the file's (variable or fixed length, same character
- * set: HDF5 does not convert between ASCII and UTF-8). */
+/* The memory type a string is read with: for a fixed-length string the file's own type, so
+ * that HDF5 copies the bytes as stored (a conversion to another padding would stop at the
+ * first NUL and hide what follows it); a variable-length one as a C string of the file's
+ * character set (HDF5 does not convert between ASCII and UTF-8). */
 static hid_t str_memtype(hid_t ft, int *vlen, size_t *size)
 {
     htri_t v = H5Tis_variable_str(ft);
@@ -254,31 +305,39 @@ static hid_t str_memtype(hid_t ft, int *vlen, size_t *size)
     H5T_cset_t cs = H5Tget_cset(ft);
     if (v < 0 || cs < 0 || (v == 0 && sz == 0))
         return H5I_INVALID_HID;
+    *vlen = v > 0;
+    *size = sz;
+    if (!v)
+        return H5Tcopy(ft);
     hid_t mt = H5Tcopy(H5T_C_S1);
-    if (mt < 0)
-        return mt;
-    if (H5Tset_size(mt, v ? H5T_VARIABLE : sz) < 0 || H5Tset_cset(mt, cs) < 0 ||
-        (!v && H5Tset_strpad(mt, H5T_STR_NULLPAD) < 0)) {
+    if (mt >= 0 && (H5Tset_size(mt, H5T_VARIABLE) < 0 || H5Tset_cset(mt, cs) < 0)) {
         H5Tclose(mt);
         return H5I_INVALID_HID;
     }
-    *vlen = v > 0;
-    *size = sz;
     return mt;
 }
 
-/* A fixed-length string element of `sz` bytes as a C string (padding removed). */
-static char *fixed_str(const char *p, size_t sz)
+/* A fixed-length string element of `sz` bytes as a C string: its text is what comes before
+ * the padding, the NUL and space bytes that end it.  *len is the text's length, NULs inside
+ * it included (then *len > strlen).  NULL: no memory. */
+static char *fixed_text(const char *p, size_t sz, size_t *len)
 {
-    size_t len = strnlen(p, sz);
-    while (len > 0 && p[len - 1] == ' ') /* space-padded strings */
-        len--;
-    return strndup(p, len);
+    size_t n = sz;
+    while (n > 0 && (p[n - 1] == '\0' || p[n - 1] == ' '))
+        n--;
+    char *t = malloc(n + 1);
+    if (t != NULL) {
+        memcpy(t, p, n);
+        t[n] = '\0';
+    }
+    *len = n;
+    return t;
 }
 
-int sph2d_h5_attr_string(hid_t obj, const char *name, char **v)
+int sph2d_h5_attr_text(hid_t obj, const char *name, char **v, size_t *len)
 {
     *v = NULL;
+    *len = 0;
     hid_t a;
     int rc = attr_open_scalar(obj, name, WANT_STRING, &a);
     if (rc != SPH2D_H5_OK)
@@ -293,6 +352,7 @@ int sph2d_h5_attr_string(hid_t obj, const char *name, char **v)
             char *s = NULL;
             if (H5Aread(a, mt, &s) >= 0) {
                 *v = strdup(s ? s : "");
+                *len = *v ? strlen(*v) : 0;
                 rc = *v ? SPH2D_H5_OK : SPH2D_H5_NOMEM;
                 if (s)
                     H5free_memory(s);
@@ -302,7 +362,7 @@ int sph2d_h5_attr_string(hid_t obj, const char *name, char **v)
             if (buf == NULL)
                 rc = SPH2D_H5_NOMEM;
             else if (H5Aread(a, mt, buf) >= 0) {
-                *v = fixed_str(buf, sz);
+                *v = fixed_text(buf, sz, len);
                 rc = *v ? SPH2D_H5_OK : SPH2D_H5_NOMEM;
             }
             free(buf);
@@ -312,6 +372,18 @@ int sph2d_h5_attr_string(hid_t obj, const char *name, char **v)
     if (ft >= 0)
         H5Tclose(ft);
     H5Aclose(a);
+    return rc;
+}
+
+int sph2d_h5_attr_string(hid_t obj, const char *name, char **v)
+{
+    size_t len;
+    int rc = sph2d_h5_attr_text(obj, name, v, &len);
+    if (rc == SPH2D_H5_OK && strlen(*v) != len) {
+        free(*v);
+        *v = NULL;
+        rc = SPH2D_H5_NUL;
+    }
     return rc;
 }
 
@@ -361,7 +433,7 @@ int sph2d_h5_dset_read(hid_t loc, const char *name, hid_t memtype, void *buf)
     return st < 0 ? SPH2D_H5_FAIL : SPH2D_H5_OK;
 }
 
-int sph2d_h5_dset_read_strings(hid_t loc, const char *name, size_t n, char **out)
+int sph2d_h5_dset_read_strings(hid_t loc, const char *name, size_t n, char **out, size_t *lens)
 {
     for (size_t i = 0; i < n; i++)
         out[i] = NULL;
@@ -385,6 +457,8 @@ int sph2d_h5_dset_read_strings(hid_t loc, const char *name, size_t n, char **out
                 for (size_t i = 0; i < n; i++) {
                     if ((out[i] = strdup(tmp[i] ? tmp[i] : "")) == NULL)
                         rc = SPH2D_H5_NOMEM;
+                    if (lens)
+                        lens[i] = out[i] ? strlen(out[i]) : 0;
                     if (tmp[i])
                         H5free_memory(tmp[i]);
                 }
@@ -396,9 +470,15 @@ int sph2d_h5_dset_read_strings(hid_t loc, const char *name, size_t n, char **out
                 rc = SPH2D_H5_NOMEM;
             else if (H5Dread(d, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) >= 0) {
                 rc = SPH2D_H5_OK;
-                for (size_t i = 0; i < n; i++)
-                    if ((out[i] = fixed_str(buf + i * sz, sz)) == NULL)
+                for (size_t i = 0; i < n && rc == SPH2D_H5_OK; i++) {
+                    size_t len;
+                    if ((out[i] = fixed_text(buf + i * sz, sz, &len)) == NULL)
                         rc = SPH2D_H5_NOMEM;
+                    else if (lens)
+                        lens[i] = len;
+                    else if (strlen(out[i]) != len)
+                        rc = SPH2D_H5_NUL;
+                }
             }
             free(buf);
         }

@@ -16,7 +16,10 @@ enum {
     SPH2D_H5_FAIL = 4,    /* HDF5 refused (damaged file) */
     SPH2D_H5_NOMEM = 5,
     SPH2D_H5_UNCHECKED = 6, /* a dataset stored without its Fletcher-32 checksum */
-    SPH2D_H5_VARIABLE = 7   /* variable-length data (strings), read through the global heap */
+    SPH2D_H5_VARIABLE = 7,  /* variable-length data (strings), read through the global heap */
+    SPH2D_H5_NUL = 8,       /* a string with a NUL inside its text (not only in its padding) */
+    SPH2D_H5_FOREIGN = 9    /* a link other than a hard one, an object under two names, or a
+                               dataset whose values are in other files */
 };
 
 /* HDF5 prints its error stack to stderr by default; the core reports its own messages,
@@ -42,10 +45,15 @@ static inline int sph2d_h5_class_ok(int want, H5T_class_t cls)
 
 
 /* Opens an existing file read-only: SPH2D_ERR_IO when it cannot be opened at all,
- * SPH2D_ERR_INPUT when it is not (or no longer) a readable HDF5 file.  `unlocked` skips
- * HDF5's file lock (where the library allows it) so that `info` can look at the output of
- * a run still writing it. */
+ * SPH2D_ERR_INPUT when it is not a regular file, not (or no longer) a readable HDF5 file, or
+ * one that refers to other files or names an object twice (sph2d_h5_check_own, checked before
+ * the file is returned, so before any object is opened by name).  `unlocked` skips HDF5's
+ * file lock (where the library allows it) so that `info` can look at the output of a run
+ * still writing it. */
 int sph2d_h5_open_read(const char *path, int unlocked, hid_t *file, sph2d_error *err);
+/* sph2d_h5_check_own's refusal as a message on `path` (SPH2D_ERR_INPUT), for a file opened
+ * otherwise (an output reopened to continue it). */
+int sph2d_h5_refuse_foreign(hid_t file, const char *path, sph2d_error *err);
 
 /* What a link is. */
 enum { SPH2D_H5_NONE = 0, SPH2D_H5_GROUP = 1, SPH2D_H5_DATASET = 2, SPH2D_H5_OTHER = 3 };
@@ -65,8 +73,12 @@ int sph2d_h5_attr_info(hid_t obj, const char *name, H5T_class_t *cls, hssize_t *
 int sph2d_h5_attr_double(hid_t obj, const char *name, double *v);
 /* A scalar attribute of an integer class. */
 int sph2d_h5_attr_int64(hid_t obj, const char *name, int64_t *v);
-/* A scalar string attribute (fixed or variable length), malloc'ed. */
+/* A scalar string attribute (fixed or variable length), malloc'ed: its text, without the
+ * padding (the NUL and space bytes that end a fixed-length string).  SPH2D_H5_NUL (*v NULL)
+ * when a NUL comes before the end of the text ("verlet\0junk"). */
 int sph2d_h5_attr_string(hid_t obj, const char *name, char **v);
+/* The same, the text as stored, NULs included: *len bytes (and a NUL after them). */
+int sph2d_h5_attr_text(hid_t obj, const char *name, char **v, size_t *len);
 
 /* Shape and datatype class of a dataset (SPH2D_H5_MISSING when absent, _TYPE when the
  * link is not a dataset).  A scalar dataspace has rank 0 and one point. */
@@ -79,8 +91,10 @@ typedef struct sph2d_h5_dset_info {
 int sph2d_h5_dset_info_get(hid_t loc, const char *name, sph2d_h5_dset_info *info);
 /* Reads a whole dataset converted to memtype into buf (which holds every value). */
 int sph2d_h5_dset_read(hid_t loc, const char *name, hid_t memtype, void *buf);
-/* Reads a whole string dataset of n values into out[n] (malloc'ed strings). */
-int sph2d_h5_dset_read_strings(hid_t loc, const char *name, size_t n, char **out);
+/* Reads a whole string dataset of n values into out[n] (malloc'ed strings, their padding
+ * removed).  With lens NULL, a string with a NUL inside its text makes it SPH2D_H5_NUL (out[]
+ * all NULL); otherwise each text is as stored, NULs included, of lens[i] bytes. */
+int sph2d_h5_dset_read_strings(hid_t loc, const char *name, size_t n, char **out, size_t *lens);
 /* A printable name of a datatype class ("integer", "float", "string", ...). */
 const char *sph2d_h5_class_name(H5T_class_t cls);
 
@@ -95,6 +109,11 @@ int sph2d_h5_superblock_version(const char *path);
  * SPH2D_H5_VARIABLE or SPH2D_H5_FAIL with `what` naming the object ("dataset /particles/x",
  * "attribute title of /"). */
 int sph2d_h5_check_stored(hid_t file, char *what, size_t size);
+/* Walks every link of an open file without following any: SPH2D_H5_OK when each is a hard
+ * link to an object no other link names, and no dataset keeps its values in other files
+ * (external storage, a virtual dataset); else SPH2D_H5_FOREIGN with `what` saying which and
+ * what it is ("/particles/x is an external link to /x in other.h5"), or SPH2D_H5_FAIL. */
+int sph2d_h5_check_own(hid_t file, char *what, size_t size);
 
 /* ---- writing (h5_write.c); 0 or -1 */
 

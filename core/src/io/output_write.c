@@ -561,6 +561,8 @@ int sph2d_output_resume(const char *path, const sph2d_case *c, size_t frames, ui
     char *status = NULL;
     if (o->file < 0)
         rc = sph2d_error_set(err, SPH2D_ERR_IO, "%s: cannot open for writing", path);
+    else if ((rc = sph2d_h5_refuse_foreign(o->file, path, err)) != SPH2D_OK)
+        ; /* before any object is opened by name: a link to a FIFO would block */
     else if (sph2d_h5_attr_int64(o->file, "format_version", &version) != SPH2D_H5_OK ||
              version != SPH2D_OUTPUT_FORMAT_VERSION ||
              sph2d_h5_attr_string(o->file, "status", &status) != SPH2D_H5_OK)
