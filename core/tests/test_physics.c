@@ -322,6 +322,116 @@ static void test_implausible_start_refused(void **st)
     }
 }
 
+/* sph2d_sim_create on c refuses it (exit 2) with every `want` in the message; c freed. */
+static void refused_with(sph2d_case *c, const char *const *want, size_t n_want)
+{
+    sph2d_registry *r = st_stock();
+    sph2d_sim *s = NULL;
+    sph2d_error err = {0};
+    assert_int_equal(sph2d_sim_create(c, r, &s, &err), SPH2D_ERR_INPUT);
+    print_message("%s\n", err.message);
+    assert_null(s);
+    for (size_t q = 0; q < n_want; q++)
+        if (strstr(err.message, want[q]) == NULL)
+            fail_msg("'%s' not in: %s", want[q], err.message);
+    assert_int_equal(sph2d_exit_code(err.code), 2);
+    sph2d_case_free(c);
+    sph2d_registry_free(r);
+}
+
+/* Parameters with which a run would never end are refused at set-up naming them: a Courant
+ * number of 1e-300, a fixed step of 1e-300 s or 1e-12 s (below a millionth of the acoustic
+ * step), steps beyond the budget (dt_fixed = 1e-9 s over 10 s, cfl = 0.001 over 1e4 s, c0 =
+ * 1e300), and h = 1e-300 m (before the kernel sees it) or 1e-9 m in a 1.2 m domain. */
+static void test_endless_run_refused(void **st)
+{
+    (void)st;
+    const tank_spec t = {0.02, 1.3, 0.6, 0.6, 0.4, 0.4, 20.0, 1000.0, 9.81, 1, "wendland", 0.02};
+    struct {
+        const char *want[2];
+    } cases[] = {
+        {{"'cfl' = 1e-300", "must be >= 0.001"}},
+        {{"/parameters/dt_fixed = 1e-300 s: below 1e-06 of the acoustic step", "c0 = 20 m/s"}},
+        {{"/parameters/dt_fixed = 1e-12 s: below", "cfl = 0.2, h = 0.026"}},
+        {{"/parameters/dt_fixed = 1e-09 s: t_end = 10 s would take 1e+10 steps", "1e+09"}},
+        {{"/parameters/cfl = 0.001, h = 0.026", "more than the 1e+09"}},
+        {{"/parameters/cfl = 0.2", "c0 = 1e+300 m/s of /plugins/eos (tait: rho0 = 1000, c0 = 1e+300"}},
+        {{"/parameters/h = 1e-300 m is 5e-299 dx", "0.5 to 4"}},
+        {{"/parameters/h = 1e-09 m (dx = 1e-09 m) against the domain of 1.2 x 1.2 m", "1e+10 h^2"}},
+    };
+    for (size_t q = 0; q < sizeof cases / sizeof cases[0]; q++) {
+        sph2d_case c;
+        assert_int_equal(tank_build(&c, &t), 0);
+        sph2d_params *p = &c.params;
+        switch (q) {
+        case 0: p->cfl = 1e-300; break;
+        case 1: p->dt_fixed = 1e-300; break;
+        case 2: p->dt_fixed = 1e-12; break;
+        case 3: p->dt_fixed = 1e-9, p->t_end = 10.0; break;
+        case 4: p->cfl = 0.001, p->t_end = 1e4; break;
+        case 5: sph2d_paramset_set_double(c.eos.params, "c0", 1e300); break;
+        case 6: p->h = 1e-300; break;
+        default: p->h = p->dx = 1e-9; break;
+        }
+        refused_with(&c, cases[q].want, 2);
+    }
+}
+
+/* An EOS whose parameters overflow (Tait with c0 = 1e300: B = rho0 c0^2 / 7 is infinite, p
+ * = B 0 is NaN at rho0) is refused after the start (exit 2) naming its parameters, on walls
+ * without fluid (whose NaN pressure would reach no force and stay to the end of the run) and
+ * through a hydrostatic start, which the EOS cannot make: that is the case's fault (exit 2,
+ * naming the surface height and the EOS), not an instability.  A surface outside the domain
+ * is refused by the case check. */
+static void test_eos_state_checked_at_start(void **st)
+{
+    (void)st;
+    const tank_spec dry = {0.02, 1.3, 0.6, 0.6, 0.0, 0.0, 20.0, 1000.0, 9.81, 1, "wendland", 0.02};
+    const tank_spec wet = {0.02, 1.3, 0.6, 0.6, 0.4, 0.4, 20.0, 1000.0, 9.81, 1, "wendland", 0.02};
+    for (int q = 0; q < 3; q++) {
+        sph2d_case c;
+        assert_int_equal(tank_build(&c, q == 0 ? &dry : &wet), 0);
+        c.params.dt_fixed = 1e-4;
+        if (q < 2)
+            sph2d_paramset_set_double(c.eos.params, "c0", 1e300);
+        c.params.hydrostatic_init = q > 0;
+        c.params.hydrostatic_surface_y = q == 2 ? 1e6 : 0.41;
+        const char *w0[] = {"/plugins/eos (tait: rho0 = 1000, c0 = 1e+300", "nan Pa, c = 1e+300 m/s",
+                            "at particle 0 (rho = 1000 kg/m3)"};
+        const char *w1[] = {"/parameters/hydrostatic_surface_y = 0.41 m, gravity_y = -9.81 m s-2 "
+                            "with /plugins/eos (tait: rho0 = 1000, c0 = 1e+300",
+                            "the hydrostatic start failed (", "nan Pa has no density"};
+        const char *w2[] = {"/parameters/hydrostatic_surface_y = 1000000: outside the domain"};
+        refused_with(&c, q == 0 ? w0 : q == 1 ? w1 : w2, q == 2 ? 1 : 3);
+    }
+}
+
+/* A non-finite pressure during the run (a wall's density set to 1e300 under the solver:
+ * Tait's p overflows) stops the step as an instability (exit 3) naming the particle, the
+ * step and the time; on walls without fluid nothing else would notice it. */
+static void test_non_finite_pressure_stops_the_run(void **st)
+{
+    (void)st;
+    const tank_spec dry = {0.02, 1.3, 0.6, 0.6, 0.0, 0.0, 20.0, 1000.0, 9.81, 1, "wendland", 0.02};
+    sph2d_case c;
+    assert_int_equal(tank_build(&c, &dry), 0);
+    c.params.dt_fixed = 1e-4;
+    sph2d_registry *r = NULL;
+    sph2d_sim *s = st_start(&c, &r);
+    st_run_steps(s, 2);
+    s->pa.rho[5] = 1e300;
+    sph2d_error err = {0};
+    assert_int_equal(sph2d_sim_step(s, &err), SPH2D_ERR_UNSTABLE);
+    print_message("%s\n", err.message);
+    char want[96];
+    snprintf(want, sizeof want, "at step 2, t = 0.0002 s: particle %d (boundary) has a non-finite",
+             s->pa.id[5]);
+    assert_non_null(strstr(err.message, want));
+    assert_non_null(strstr(err.message, "/plugins/eos (tait): rho = 1e+300, p = inf"));
+    assert_int_equal(sph2d_exit_code(err.code), 3);
+    st_finish(s, &c, r);
+}
+
 /* A state whose time step collapses (a particle's speed changed to 1e96 under the solver,
  * as a corrupted file would have done before the start checks) stops the run (exit 3)
  * naming that particle, the step and the time, instead of stepping forever at t = 0. */
@@ -427,6 +537,9 @@ int main(void)
         cmocka_unit_test(test_free_patch_momentum),
         cmocka_unit_test(test_viscous_work_closes_the_energy),
         cmocka_unit_test(test_implausible_start_refused),
+        cmocka_unit_test(test_endless_run_refused),
+        cmocka_unit_test(test_eos_state_checked_at_start),
+        cmocka_unit_test(test_non_finite_pressure_stops_the_run),
         cmocka_unit_test(test_time_step_collapse_stops_the_run),
         cmocka_unit_test(test_thread_count_bitwise),
         cmocka_unit_test(test_thread_count_bitwise_antuono),

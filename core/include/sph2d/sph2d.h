@@ -219,6 +219,22 @@ typedef struct sph2d_body {
                                    its normal, in the fluid (0: on it) [m] */
 } sph2d_body;
 
+/* The run's reach in time, for the checks at set-up (docs/case-format.md):
+ * - a run may take at most SPH2D_STEP_BUDGET steps, t_end / dt: the validation suite's
+ *   finest runs take about 1e5 and a long study 1e7, so a budget of 1e9 is never reached by a
+ *   real one, and a step that would need more (cfl 1e-300, dt_fixed 1e-12 s) is refused
+ *   instead of stepping for years;
+ * - an imposed series' times lie within SPH2D_SERIES_REACH t_end of t = 0 (beyond, the
+ *   integral that places the body loses its metres to round-off) and are spaced at least
+ *   t_end / SPH2D_STEP_BUDGET apart, the shortest step a run can take (a finer sample is never
+ *   seen, and a cubic spline through it overflows). */
+#define SPH2D_STEP_BUDGET 1e9
+#define SPH2D_SERIES_REACH 1e6
+/* An outline's pressure samples are at most SPH2D_OUTLINE_DS_DX dx apart along it
+ * (body_surface.c); a body's outline may have at most SPH2D_OUTLINE_SAMPLES_MAX of them. */
+#define SPH2D_OUTLINE_DS_DX 0.5
+#define SPH2D_OUTLINE_SAMPLES_MAX 1e6
+
 /* Probes (/probes): point pressure probes and vertical water-height gauges. */
 #define SPH2D_PROBE_SUPPORT_MAX 4 /* largest /probes/pressure/support (kernel supports) */
 typedef struct sph2d_probes {

@@ -31,7 +31,9 @@ static const sph2d_core_param table[] = {
         output_interval, NULL),
     ROW("probe_interval", DBL, MIN, 0.0, NULL, 0, 0, "s",
         "time between probe/diagnostic samples (0: output_interval)", probe_interval, NULL),
-    ROW("cfl", DBL, POS | MAX, 0.2, NULL, 0, 1, "1", "Courant number of the variable step", cfl, NULL),
+    /* published SPH runs take 0.1 to 0.4 (Monaghan 1992: 0.3; SPHYSICS, DualSPHysics: 0.2);
+     * 1e-3 leaves room for any time-convergence study, and below it a run only steps longer */
+    ROW("cfl", DBL, MIN | MAX, 0.2, NULL, 1e-3, 1, "1", "Courant number of the variable step", cfl, NULL),
     ROW("dt_fixed", DBL, MIN, 0.0, NULL, 0, 0, "s", "fixed time step (0: variable)", dt_fixed, NULL),
     ROW("dt_min", DBL, MIN, 0.0, NULL, 0, 0, "s", "a variable step below this is an instability",
         dt_min, NULL),

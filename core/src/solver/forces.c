@@ -175,6 +175,8 @@ int sph2d_forces_compute(sph2d_sim *s, sph2d_error *err)
     const int mdbc = s->prm.boundary_model == SPH2D_BOUNDARY_MODEL_MDBC;
     if (mdbc && (rc = sph2d_boundary_mdbc(s, err)) != SPH2D_OK)
         return rc;
+    if ((rc = sph2d_eos_state_check(s, err)) != SPH2D_OK) /* before they reach any force */
+        return rc;
     const int sig = (int)s->prm.sigma;
 #pragma omp parallel for schedule(static)
     for (size_t k = 0; k < n; k++) {

@@ -1,6 +1,7 @@
 /* Time integration: symplectic position Verlet and SPHYSICS Verlet, plus the state check. */
 #include <limits.h>
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "bodies.h"
@@ -175,6 +176,31 @@ int sph2d_state_check(const sph2d_sim *s, sph2d_error *err)
                            (long long)s->step, s->time, pa->id[k],
                            pa->kind[k] == SPH2D_FLUID ? "fluid" : "boundary", what, pa->x[k],
                            pa->y[k], pa->vx[k], pa->vy[k], pa->rho[k]);
+}
+
+int sph2d_eos_state_check(const sph2d_sim *s, sph2d_error *err)
+{
+    const sph2d_particles *pa = &s->pa;
+    long bad = LONG_MAX;
+#pragma omp parallel for schedule(static) reduction(min : bad)
+    for (size_t k = 0; k < pa->n; k++)
+        if (!(isfinite(pa->p[k]) && isfinite(pa->c[k]) && isfinite(pa->rho[k])) && (long)k < bad)
+            bad = (long)k;
+    if (bad == LONG_MAX)
+        return SPH2D_OK;
+    size_t k = (size_t)bad;
+    int32_t b = pa->body[k];
+    char body[96] = "";
+    if (b >= 0)
+        snprintf(body, sizeof body, " of body %d (%s)", (int)b,
+                 s->bodies[b].def.name ? s->bodies[b].def.name : "unnamed");
+    return sph2d_error_set(err, SPH2D_ERR_UNSTABLE,
+                           "instability at step %lld, t = %.9g s: particle %d (%s%s) has a "
+                           "non-finite state from /plugins/eos (%s): rho = %g, p = %g, c = %g at "
+                           "x = %g, y = %g",
+                           (long long)s->step, s->time, pa->id[k],
+                           pa->kind[k] == SPH2D_FLUID ? "fluid" : "boundary", body,
+                           s->eos_d->info.id, pa->rho[k], pa->p[k], pa->c[k], pa->x[k], pa->y[k]);
 }
 
 int sph2d_integrate_step(sph2d_sim *s, sph2d_error *err)

@@ -2,51 +2,219 @@
  * the time step during the run (a collapse stops it, exit 3): what a weakly compressible
  * run can take, beyond the reader's finite-and-in-the-domain checks. */
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include "bodies.h"
 #include "sim.h"
+
+/* The shortest text that reads back as v: a message shows the value the file holds. */
+static const char *num(char buf[40], double v)
+{
+    snprintf(buf, 40, "%.15g", v);
+    if (isfinite(v) && strtod(buf, NULL) != v)
+        snprintf(buf, 40, "%.17g", v);
+    return buf;
+}
+
+void sph2d_eos_describe(const sph2d_sim *s, char *buf, size_t len)
+{
+    const sph2d_paramset *ps = sph2d_instance_params(s->eos);
+    size_t n = ps ? sph2d_paramset_count(ps) : 0, at = 0;
+    int w = snprintf(buf, len, "/plugins/eos (%s:", s->eos_d->info.id);
+    for (size_t i = 0; i < n && w >= 0 && (at += (size_t)w) < len; i++) {
+        char b[40];
+        const char *name = sph2d_paramset_name(ps, i);
+        int type = sph2d_paramset_type(ps, i);
+        if (type == SPH2D_PARAM_STRING)
+            w = snprintf(buf + at, len - at, "%s %s = \"%s\"", i ? "," : "", name,
+                         sph2d_paramset_get_string(ps, i));
+        else if (type == SPH2D_PARAM_INT)
+            w = snprintf(buf + at, len - at, "%s %s = %lld", i ? "," : "", name,
+                         (long long)sph2d_paramset_get_int(ps, i));
+        else
+            w = snprintf(buf + at, len - at, "%s %s = %s", i ? "," : "", name,
+                         num(b, sph2d_paramset_get_double(ps, i)));
+    }
+    if (w >= 0 && (at += (size_t)w) < len)
+        snprintf(buf + at, len - at, ")");
+}
+
+int sph2d_params_plausible(const sph2d_sim *s, const char *src, sph2d_error *err)
+{
+    const sph2d_params *p = &s->prm;
+    const double c0 = s->c0, rho0 = s->rho0, dx = p->dx, h = p->h;
+    char eos[1024], b1[40], b2[40], b3[40], b4[40], b5[40];
+    if (!(isfinite(c0) && c0 > 0.0 && isfinite(rho0) && rho0 > 0.0)) {
+        sph2d_eos_describe(s, eos, sizeof eos);
+        return sph2d_error_set(err, SPH2D_ERR_INPUT,
+                               "%s: %s: its reference state c0 = %s m/s, rho0 = %s kg/m3 must be "
+                               "finite and > 0",
+                               src, eos, num(b1, c0), num(b2, rho0));
+    }
+    if (!(h >= SPH2D_H_OVER_DX_MIN * dx && h <= SPH2D_H_OVER_DX_MAX * dx))
+        return sph2d_error_set(err, SPH2D_ERR_INPUT,
+                               "%s: /parameters/h = %s m is %g dx (dx = %s m): the smoothing length "
+                               "must be %g to %g particle spacings",
+                               src, num(b1, h), h / dx, num(b2, dx), SPH2D_H_OVER_DX_MIN,
+                               SPH2D_H_OVER_DX_MAX);
+    /* h against the domain: a kernel wider than the domain smooths nothing, and the
+     * neighbour grid (cells about h wide) of a domain of more than SPH2D_DOMAIN_H2_MAX h^2
+     * could not be held */
+    const double wx = p->domain_xmax - p->domain_xmin, wy = p->domain_ymax - p->domain_ymin;
+    if (!(h <= (wx > wy ? wx : wy) && (wx / h) * (wy / h) <= SPH2D_DOMAIN_H2_MAX))
+        return sph2d_error_set(err, SPH2D_ERR_INPUT,
+                               "%s: /parameters/h = %s m (dx = %s m) against the domain of %s x "
+                               "%s m: h must be at most its larger side and the domain at most "
+                               "%g h^2",
+                               src, num(b1, h), num(b2, dx), num(b3, wx), num(b4, wy),
+                               SPH2D_DOMAIN_H2_MAX);
+    /* the time step: the variable one is about the acoustic step at rest, cfl h / c0 (it
+     * is cfl h / (c + |v| + mu), smaller once anything moves); either must finish the run
+     * within SPH2D_STEP_BUDGET steps */
+    const double ref = p->cfl * h / c0;
+    if (p->dt_fixed > 0.0 && !(p->dt_fixed >= SPH2D_DT_COLLAPSE * ref)) {
+        sph2d_eos_describe(s, eos, sizeof eos);
+        return sph2d_error_set(err, SPH2D_ERR_INPUT,
+                               "%s: /parameters/dt_fixed = %s s: below %g of the acoustic step "
+                               "cfl h / c0 = %g s (cfl = %s, h = %s m, c0 = %s m/s of %s), what "
+                               "a variable step calls a collapse",
+                               src, num(b1, p->dt_fixed), SPH2D_DT_COLLAPSE, ref,
+                               num(b3, p->cfl), num(b4, h), num(b5, c0), eos);
+    }
+    const double dt = p->dt_fixed > 0.0 ? p->dt_fixed : ref, steps = p->t_end / dt;
+    if (!(steps <= SPH2D_STEP_BUDGET)) {
+        if (p->dt_fixed > 0.0)
+            return sph2d_error_set(err, SPH2D_ERR_INPUT,
+                                   "%s: /parameters/dt_fixed = %s s: t_end = %s s would take %.3g "
+                                   "steps, more than the %g a run may take",
+                                   src, num(b1, p->dt_fixed), num(b2, p->t_end), steps,
+                                   SPH2D_STEP_BUDGET);
+        sph2d_eos_describe(s, eos, sizeof eos);
+        return sph2d_error_set(err, SPH2D_ERR_INPUT,
+                               "%s: /parameters/cfl = %s, h = %s m, t_end = %s s with c0 = %s m/s "
+                               "of %s: the acoustic step cfl h / c0 = %g s would take %.3g steps "
+                               "to t_end, more than the %g a run may take",
+                               src, num(b1, p->cfl), num(b2, h), num(b3, p->t_end), num(b4, c0),
+                               eos, ref, steps, SPH2D_STEP_BUDGET);
+    }
+    return SPH2D_OK;
+}
+
+/* A hydrostatic start the EOS could not make (a column no density holds, a pressure beyond
+ * its range) comes from the case's parameters, not from the run: the surface height and the
+ * EOS's parameters are named, the EOS's own words kept after them. */
+int sph2d_hydrostatic_refused(const sph2d_sim *s, const char *src, sph2d_error *err)
+{
+    if (err == NULL)
+        return SPH2D_ERR_INPUT;
+    char eos[1024], why[sizeof err->message];
+    snprintf(why, sizeof why, "%s", err->message);
+    sph2d_eos_describe(s, eos, sizeof eos);
+    sph2d_error_clear(err); /* this message replaces the EOS's, which it quotes */
+    char b1[40], b2[40];
+    return sph2d_error_set(err, SPH2D_ERR_INPUT,
+                           "%s: /parameters/hydrostatic_surface_y = %s m, gravity_y = %s m s-2 "
+                           "with %s: the hydrostatic start failed (%s)",
+                           src, num(b1, s->prm.hydrostatic_surface_y), num(b2, s->prm.gravity_y),
+                           eos, why);
+}
+
+/* A body's particles move with it: its own fields are what the file holds, so the body is
+ * checked before its particles. */
+static int bodies_plausible(const sph2d_sim *s, const char *src, sph2d_error *err)
+{
+    const double c0 = s->c0;
+    for (size_t k = 0; k < s->n_bodies; k++) {
+        const sph2d_rbody *b = &s->bodies[k];
+        double v = hypot(b->vx, b->vy) + fabs(b->omega) * b->reach;
+        if (v < c0)
+            continue;
+        char b1[40], b2[40], b3[40];
+        const char *name = b->def.name ? b->def.name : "unnamed";
+        if (b->def.motion == SPH2D_BODY_IMPOSED)
+            return sph2d_error_set(err, SPH2D_ERR_INPUT,
+                                   "%s: /bodies/%zu (%s): its series /bodies/%zu/vx, vy, omega give "
+                                   "vx = %s, vy = %s, omega = %s at t = 0: its particles (up to "
+                                   "%g m from G) would start at %g m/s, not below the sound speed "
+                                   "c0 = %g m/s",
+                                   src, k, name, k, num(b1, b->vx), num(b2, b->vy),
+                                   num(b3, b->omega), b->reach, v, c0);
+        return sph2d_error_set(err, SPH2D_ERR_INPUT,
+                               "%s: /bodies/%zu (%s): vx = %s, vy = %s, omega = %s: its particles "
+                               "(up to %g m from G) would start at %g m/s, not below the sound "
+                               "speed c0 = %g m/s",
+                               src, k, name, num(b1, b->vx), num(b2, b->vy), num(b3, b->omega),
+                               b->reach, v, c0);
+    }
+    return SPH2D_OK;
+}
+
+/* The EOS's state at every particle finite: an EOS whose parameters overflow (c0 = 1e300)
+ * gives NaN pressures, which walls without fluid would carry to the end of a run. */
+static int eos_state_finite(const sph2d_sim *s, const char *src, sph2d_error *err)
+{
+    const sph2d_particles *pa = &s->pa;
+    for (size_t i = 0; i < pa->n; i++) {
+        if (isfinite(pa->p[i]) && isfinite(pa->c[i]) && isfinite(pa->rho[i]))
+            continue;
+        char eos[1024], b1[40];
+        sph2d_eos_describe(s, eos, sizeof eos);
+        return sph2d_error_set(err, SPH2D_ERR_INPUT,
+                               "%s: %s gives p = %g Pa, c = %g m/s at particle %zu (rho = %s "
+                               "kg/m3%s): not finite, so its parameters are out of any physical "
+                               "range",
+                               src, eos, pa->p[i], pa->c[i], i, num(b1, pa->rho[i]),
+                               s->prm.hydrostatic_init ? ", from the hydrostatic start" : "");
+    }
+    return SPH2D_OK;
+}
 
 int sph2d_start_plausible(const sph2d_sim *s, const char *src, sph2d_error *err)
 {
     const sph2d_particles *pa = &s->pa; /* still in the case's order: pa->id[i] == i */
     const sph2d_params *p = &s->prm;
     const double c0 = s->c0, rho0 = s->rho0, dx = p->dx;
-    if (!(p->h >= SPH2D_H_OVER_DX_MIN * dx && p->h <= SPH2D_H_OVER_DX_MAX * dx))
-        return sph2d_error_set(err, SPH2D_ERR_INPUT,
-                               "%s: /parameters/h = %g m is %g dx (dx = %g m): the smoothing length "
-                               "must be %g to %g particle spacings",
-                               src, p->h, p->h / dx, dx, SPH2D_H_OVER_DX_MIN, SPH2D_H_OVER_DX_MAX);
+    int rc;
+    if ((rc = eos_state_finite(s, src, err)) != SPH2D_OK || (rc = bodies_plausible(s, src, err)) != SPH2D_OK)
+        return rc;
     const double m0 = rho0 * dx * dx;
     for (size_t i = 0; i < pa->n; i++) {
         double v = hypot(pa->vx[i], pa->vy[i]);
-        if (!(v < c0))
+        if (!(v < c0)) {
+            char b1[40], b2[40];
             return sph2d_error_set(err, SPH2D_ERR_INPUT,
-                                   "%s: /particles/vx[%zu] = %g, vy[%zu] = %g: the speed %g m/s is "
+                                   "%s: /particles/vx[%zu] = %s, vy[%zu] = %s: the speed %g m/s is "
                                    "not below the sound speed c0 = %g m/s of /plugins/eos (a weakly "
                                    "compressible flow runs at a tenth of it)",
-                                   src, i, pa->vx[i], i, pa->vy[i], v, c0);
-        if (!(pa->c[i] >= 0.5 * c0 && pa->c[i] <= 2.0 * c0))
+                                   src, i, num(b1, pa->vx[i]), i, num(b2, pa->vy[i]), v, c0);
+        }
+        if (!(pa->c[i] >= 0.5 * c0 && pa->c[i] <= 2.0 * c0)) {
+            char eos[1024], b1[40];
+            sph2d_eos_describe(s, eos, sizeof eos);
+            if (p->hydrostatic_init && pa->y[i] < p->hydrostatic_surface_y)
+                return sph2d_error_set(err, SPH2D_ERR_INPUT,
+                                       "%s: /parameters/hydrostatic_surface_y = %s m: the "
+                                       "hydrostatic start gives particle %zu, %g m below it, rho = "
+                                       "%g kg/m3, where the sound speed of %s, %g m/s, is not "
+                                       "within a factor 2 of c0 = %g m/s",
+                                       src, num(b1, p->hydrostatic_surface_y), i,
+                                       p->hydrostatic_surface_y - pa->y[i], pa->rho[i], eos,
+                                       pa->c[i], c0);
             return sph2d_error_set(err, SPH2D_ERR_INPUT,
-                                   "%s: /particles/rho[%zu] = %g kg/m3 (rho0 = %g): the EOS's sound "
-                                   "speed there, %g m/s, is not within a factor 2 of c0 = %g m/s: a "
-                                   "weakly compressible start is within a few per cent of rho0",
-                                   src, i, pa->rho[i], rho0, pa->c[i], c0);
+                                   "%s: /particles/rho[%zu] = %s kg/m3 (rho0 = %g): the sound "
+                                   "speed of %s there, %g m/s, is not within a factor 2 of c0 = "
+                                   "%g m/s: a weakly compressible start is within a few per cent "
+                                   "of rho0",
+                                   src, i, num(b1, pa->rho[i]), rho0, eos, pa->c[i], c0);
+        }
         if (!(pa->mass[i] >= SPH2D_MASS_FACTOR_MIN * m0 && pa->mass[i] <= SPH2D_MASS_FACTOR_MAX * m0))
             return sph2d_error_set(err, SPH2D_ERR_INPUT,
                                    "%s: /particles/mass[%zu] = %g kg/m: not within %g to %g times "
                                    "rho0 dx^2 = %g kg/m (a particle stands for about dx^2 of its "
                                    "phase)",
                                    src, i, pa->mass[i], SPH2D_MASS_FACTOR_MIN, SPH2D_MASS_FACTOR_MAX, m0);
-    }
-    for (size_t k = 0; k < s->n_bodies; k++) {
-        const sph2d_rbody *b = &s->bodies[k];
-        double v = hypot(b->vx, b->vy) + fabs(b->omega) * b->reach;
-        if (!(v < c0))
-            return sph2d_error_set(err, SPH2D_ERR_INPUT,
-                                   "%s: /bodies/%zu (%s): its particles start at up to %g m/s (vx = "
-                                   "%g, vy = %g, omega = %g): not below the sound speed c0 = %g m/s",
-                                   src, k, b->def.name ? b->def.name : "unnamed", v, b->vx, b->vy,
-                                   b->omega, c0);
     }
     return SPH2D_OK;
 }

@@ -172,13 +172,15 @@ int sph2d_sim_create(const sph2d_case *c, sph2d_registry *r, sph2d_sim **out, sp
     s->prm = c->params;
     if ((rc = create_instances(s, c, r, err)) != SPH2D_OK)
         goto fail;
-    if ((rc = sph2d_kernel_table_build(&s->kt, s->kernel, s->prm.h, err)) != SPH2D_OK)
-        goto fail;
     rc = s->eos_d->reference(sph2d_instance_state(s->eos), &s->rho0, &s->c0);
     if (rc != SPH2D_OK) {
         rc = sph2d_instance_fail(s->eos, rc, "reference", err);
         goto fail;
     }
+    if ((rc = sph2d_params_plausible(s, src, err)) != SPH2D_OK)
+        goto fail;
+    if ((rc = sph2d_kernel_table_build(&s->kt, s->kernel, s->prm.h, err)) != SPH2D_OK)
+        goto fail;
     s->caps = (sph2d_rheology_caps){SPH2D_HEADER(sph2d_rheology_caps), 0, 0, 0.0, 0.0};
     rc = s->rheo_d->query(sph2d_instance_state(s->rheology), &s->caps);
     if (rc != SPH2D_OK) {
@@ -243,16 +245,20 @@ int sph2d_sim_create(const sph2d_case *c, sph2d_registry *r, sph2d_sim **out, sp
                          s->prm.domain_ymax, s->kt.support, n);
     if (rc != SPH2D_OK) {
         rc = sph2d_error_set(err, rc,
-                             "%s: the domain holds too many cells of side %g m (kernel support)",
-                             src, s->kt.support);
+                             "%s: /parameters/h = %.17g m: the domain holds too many cells of "
+                             "side %g m (half the kernel support)",
+                             src, s->prm.h, s->kt.support / SPH2D_GRID_REACH);
         goto fail;
     }
     if (ensure_buffers(s) != SPH2D_OK || copy_probes(&s->probes, &c->probes) != SPH2D_OK) {
         rc = sph2d_error_set(err, SPH2D_ERR_NOMEM, "out of memory");
         goto fail;
     }
-    if (s->prm.hydrostatic_init && (rc = sph2d_hydrostatic_init(s, err)) != SPH2D_OK)
+    if (s->prm.hydrostatic_init && (rc = sph2d_hydrostatic_init(s, err)) != SPH2D_OK) {
+        if (rc != SPH2D_ERR_NOMEM) /* the EOS cannot hold the column: the input's fault */
+            rc = sph2d_hydrostatic_refused(s, src, err);
         goto fail;
+    }
     if ((rc = sph2d_bodies_init(s, c, err)) != SPH2D_OK)
         goto fail;
     if ((rc = sph2d_contacts_init(s, err)) != SPH2D_OK) /* the particles in the case's order */

@@ -283,6 +283,18 @@ void sph2d_bodies_fill(const sph2d_sim *s, sph2d_body_sample *out);
 #define SPH2D_MASS_FACTOR_MIN 0.25
 #define SPH2D_MASS_FACTOR_MAX 4.0
 int sph2d_start_plausible(const sph2d_sim *s, const char *src, sph2d_error *err);
+/* The parameters a run can finish with, once the EOS gave c0 and rho0 (before the kernel
+ * table, which h = 1e-300 would overflow): h within [SPH2D_H_OVER_DX_MIN, MAX] dx, at most
+ * the domain's larger side and the domain at most SPH2D_DOMAIN_H2_MAX h^2; dt_fixed at least
+ * SPH2D_DT_COLLAPSE of the acoustic step cfl h / c0; t_end / dt (dt_fixed, or that acoustic
+ * step) at most SPH2D_STEP_BUDGET steps. */
+#define SPH2D_DOMAIN_H2_MAX 1e10
+int sph2d_params_plausible(const sph2d_sim *s, const char *src, sph2d_error *err);
+/* "/plugins/eos (id: name = value, ...)", the EOS's effective parameters, for messages. */
+void sph2d_eos_describe(const sph2d_sim *s, char *buf, size_t len);
+/* Replaces the error of a failed hydrostatic start by SPH2D_ERR_INPUT naming the surface
+ * height, gravity and the EOS's parameters, with the EOS's words after them. */
+int sph2d_hydrostatic_refused(const sph2d_sim *s, const char *src, sph2d_error *err);
 /* A variable time step below SPH2D_DT_COLLAPSE of the acoustic step at rest, cfl h / c0, or
  * one that no longer advances t, is a collapse: SPH2D_ERR_UNSTABLE names the particle that
  * set it, the step and the time (a run would otherwise step forever). */
@@ -290,6 +302,9 @@ int sph2d_start_plausible(const sph2d_sim *s, const char *src, sph2d_error *err)
 int sph2d_time_step_plausible(const sph2d_sim *s, double dt, sph2d_error *err);
 /* Checks the state: finite, inside the domain.  SPH2D_ERR_UNSTABLE names the particle. */
 int sph2d_state_check(const sph2d_sim *s, sph2d_error *err);
+/* Checks every particle's density, pressure and sound speed finite after the EOS (and the
+ * wall model): SPH2D_ERR_UNSTABLE names the particle, the step and the time. */
+int sph2d_eos_state_check(const sph2d_sim *s, sph2d_error *err);
 /* hydrostatic.c: initial density from the hydrostatic pressure through the EOS inverse. */
 int sph2d_hydrostatic_init(sph2d_sim *s, sph2d_error *err);
 /* Pressure and sound speed of every particle from its density (EOS plugin). */
