@@ -146,6 +146,112 @@ static void test_imposed_series(void **st)
     sph2d_case_free(&c);
 }
 
+/* sph2d_sim_create on c must refuse it (exit 2) with every `want` in the message. */
+static void refused_with(sph2d_case *c, const char *const *want, size_t n_want)
+{
+    sph2d_registry *r = st_stock();
+    sph2d_sim *s = NULL;
+    sph2d_error err = {0};
+    assert_int_equal(sph2d_sim_create(c, r, &s, &err), SPH2D_ERR_INPUT);
+    print_message("%s\n", err.message);
+    assert_null(s);
+    for (size_t q = 0; q < n_want; q++)
+        if (strstr(err.message, want[q]) == NULL)
+            fail_msg("'%s' not in: %s", want[q], err.message);
+    sph2d_case_free(c);
+    sph2d_registry_free(r);
+}
+
+/* A body's own fields too fast for a weakly compressible start are named with the values
+ * the file holds (not its particles' velocities, which no file holds): a free body's vx =
+ * 1e300 or omega = 1e6, an imposed one's series at t = 0. */
+static void test_body_speed_named(void **st)
+{
+    (void)st;
+    for (int q = 0; q < 3; q++) {
+        sph2d_case c;
+        open_case(&c, 0.01, 0, 0, 0, 3, 0.0, 0.5, 9.81, 1e-3);
+        if (q < 2) {
+            st_free_body(&c, 1.0, 0.01, 0.0, 0.5);
+            if (q == 0)
+                c.bodies[0].vx = 1e300;
+            else
+                c.bodies[0].omega = 1e6;
+            const char *want[] = {"/bodies/0 (unnamed): vx = ", q == 0 ? "vx = 1e+300" : "omega = 1000000"};
+            refused_with(&c, want, 2);
+        } else {
+            const double t[] = {0.0, 2.0}, vx[] = {50.0, 50.0}, vy[] = {0.0, 0.0};
+            st_impose(&c, 2, t, vx, vy, NULL, 0.0, 0.5, SPH2D_INTERP_LINEAR, 0);
+            const char *want[] = {"/bodies/0/vx, vy, omega give vx = 50, vy = 0, omega = 0 at t = 0"};
+            refused_with(&c, want, 1);
+        }
+    }
+}
+
+/* An imposed series whose times reach far beyond the run (its integral would lose the
+ * body's position), or are spaced below the shortest step a run may take (a cubic spline
+ * through them overflows), is refused naming the sample. */
+static void test_series_times_bounded(void **st)
+{
+    (void)st;
+    const double far[] = {-1e300, 1e300}, v2[] = {0.1, 0.3}, z2[] = {0.0, 0.0};
+    const double close[] = {-1e-300, 0.0, 1e-300, 2.0}, v4[] = {0.0, 0.3, 0.0, 0.0},
+                 z4[] = {0.0, 0.0, 0.0, 0.0};
+    for (int q = 0; q < 2; q++) {
+        sph2d_case c;
+        open_case(&c, 0.01, 0, 0, 0, 3, 0.0, 0.5, 9.81, 1e-3);
+        if (q == 0)
+            st_impose(&c, 2, far, v2, z2, NULL, 0.0, 0.5, SPH2D_INTERP_LINEAR, 0);
+        else
+            st_impose(&c, 4, close, v4, z4, NULL, 0.0, 0.5, SPH2D_INTERP_CUBIC, 0);
+        const char *want[] = {q == 0 ? "/bodies/0/t[0] = -1e+300: the series' times must lie within 1000000 s"
+                                     : "/bodies/0/t[1] = 0: 1e-300 s after t[0] = -1e-300"};
+        refused_with(&c, want, 1);
+    }
+}
+
+/* An outline vertex raised by 1e6 m (whose samples, every dx/2 along it, would keep the
+ * run at step 0) is refused naming the vertex; so are an outline of too many samples (a star
+ * of 300 spikes 20 m long: 1.2e6 samples of dx/2) and a body probe far outside the domain. */
+static void test_outline_bounded(void **st)
+{
+    (void)st;
+    enum { SPIKES = 300 };
+    double sx[SPIKES], sy[SPIKES];
+    for (int i = 0; i < SPIKES; i++) {
+        double a = 2.0 * M_PI * i / SPIKES, rr = i % 2 ? 0.05 : 20.0;
+        sx[i] = rr * cos(a), sy[i] = rr * sin(a);
+    }
+    for (int q = 0; q < 3; q++) {
+        sph2d_case c;
+        open_case(&c, 0.01, 0, 0, 0, 3, 0.0, 0.5, 9.81, 1e-3);
+        st_free_body(&c, 1.0, 0.01, 0.0, 0.5);
+        sph2d_body *bd = &c.bodies[0];
+        const double ox[4] = {-0.02, 0.02, 0.02, -0.02}, oy[4] = {-0.02, -0.02, 0.02, 0.02 + 1e6};
+        bd->n_outline = 4;
+        bd->ox = st_copy(ox, 4), bd->oy = st_copy(oy, 4);
+        if (q == 1) {
+            bd->oy[3] = 0.02;
+            sph2d_probes *pr = &c.probes;
+            pr->n_pressure = 1;
+            pr->px = st_copy((const double[]){0.0}, 1), pr->py = st_copy((const double[]){1e6}, 1);
+            pr->pbody = malloc(sizeof *pr->pbody);
+            pr->pbody[0] = 0;
+            pr->pname = calloc(1, sizeof *pr->pname);
+            pr->pname[0] = strdup("p0");
+        }
+        if (q == 2) {
+            free(bd->ox), free(bd->oy);
+            bd->n_outline = SPIKES;
+            bd->ox = st_copy(sx, SPIKES), bd->oy = st_copy(sy, SPIKES);
+        }
+        const char *want[] = {q == 0   ? "/bodies/0/outline_x[3] = -0.02, outline_y[3] = 1000000.02"
+                              : q == 1 ? "/probes/pressure/x[0] = 0, y[0] = 1000000: on body 0"
+                                       : "/bodies/0/outline_x, outline_y: 1197300 pressure samples"};
+        refused_with(&c, want, 1);
+    }
+}
+
 /* A free body in a patch of fluid, no gravity, the fluid thrown at it: the momentum of fluid
  * plus body, sum m v + M V, is conserved to round-off (the body's force is exactly the
  * opposite of what its particles exert on the fluid), in both integrators, and the body
@@ -407,6 +513,9 @@ int main(void)
         cmocka_unit_test(test_free_fall),
         cmocka_unit_test(test_known_torque),
         cmocka_unit_test(test_imposed_series),
+        cmocka_unit_test(test_body_speed_named),
+        cmocka_unit_test(test_series_times_bounded),
+        cmocka_unit_test(test_outline_bounded),
         cmocka_unit_test(test_momentum_fluid_body),
         cmocka_unit_test(test_probe_on_body),
         cmocka_unit_test(test_outline_buoyancy),

@@ -37,7 +37,7 @@ void sph2d_bodies_surface(const sph2d_sim *s, size_t k, double *fx, double *fy, 
     }
     /* midpoint rule on segments of at most dx/2: the MLS field varies over a kernel support
      * (about 3 dx), so the rule's error is far below the probe's own */
-    const double ds_max = 0.5 * s->prm.dx, orient = b->area2 > 0.0 ? 1.0 : -1.0;
+    const double ds_max = SPH2D_OUTLINE_DS_DX * s->prm.dx, orient = b->area2 > 0.0 ? 1.0 : -1.0;
     double sfx = 0.0, sfy = 0.0, st = 0.0;
     for (size_t i = 0; i < d->n_outline; i++) {
         size_t j = (i + 1) % d->n_outline;

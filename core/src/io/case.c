@@ -212,13 +212,21 @@ static int check_params(const chk *k, const sph2d_params *p)
         double a, b;
     } dom[2] = {{"domain_xmin", "domain_xmax", p->domain_xmin, p->domain_xmax},
                 {"domain_ymin", "domain_ymax", p->domain_ymin, p->domain_ymax}};
+    char b1[40], b2[40], b3[40];
     for (int d = 0; d < 2; d++)
-        if (!(dom[d].a < dom[d].b)) {
-            char b1[40], b2[40];
+        if (!(dom[d].a < dom[d].b))
             return sph2d_error_set(k->err, SPH2D_ERR_INPUT,
                                    "%s/%s = %s: must be < %s = %s", where, dom[d].lo,
                                    sph2d_chk_num(b1, dom[d].a), dom[d].hi, sph2d_chk_num(b2, dom[d].b));
-        }
+    /* the free surface of a hydrostatic start is in the tank: one far above it would press
+     * every particle to a density no EOS holds */
+    if (p->hydrostatic_init && !(p->hydrostatic_surface_y >= p->domain_ymin &&
+                                 p->hydrostatic_surface_y <= p->domain_ymax))
+        return sph2d_error_set(k->err, SPH2D_ERR_INPUT,
+                               "%s/hydrostatic_surface_y = %s: outside the domain [%s, %s] "
+                               "(domain_ymin, domain_ymax)",
+                               where, sph2d_chk_num(b1, p->hydrostatic_surface_y),
+                               sph2d_chk_num(b2, p->domain_ymin), sph2d_chk_num(b3, p->domain_ymax));
     return SPH2D_OK;
 }
 
@@ -306,6 +314,16 @@ static int check_probes(const chk *k, const sph2d_case *c)
                                        "%s: /probes/pressure/body[%zu] = %d: must be -1 (fixed) or "
                                        "the index of a group of /bodies (the case has %zu)",
                                        k->where, i, (int)b, c->n_bodies);
+            const double diag = hypot(p->domain_xmax - p->domain_xmin, p->domain_ymax - p->domain_ymin);
+            if (b >= 0 && !(hypot(pr->px[i], pr->py[i]) <= diag)) {
+                char bx[40], by[40];
+                return sph2d_error_set(k->err, SPH2D_ERR_INPUT,
+                                       "%s: /probes/pressure/x[%zu] = %s, y[%zu] = %s: on body %d, "
+                                       "farther from its G than the domain's diagonal, %g m "
+                                       "(outside the domain wherever the body goes)",
+                                       k->where, i, sph2d_chk_num(bx, pr->px[i]), i,
+                                       sph2d_chk_num(by, pr->py[i]), (int)b, diag);
+            }
             if (b == -1 &&
                 ((rc = sph2d_chk_inside(k, "/probes/pressure/x", pr->px + i, 1, p->domain_xmin,
                                         p->domain_xmax, 1, i)) ||

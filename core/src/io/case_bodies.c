@@ -87,6 +87,27 @@ static int check_series(const chk *k, const sph2d_case *c, const sph2d_body *b, 
                                "say interpolation = \"linear\")",
                                k->where, f[0], b->n);
     const double t_end = c->params.t_end;
+    /* times near the run (the integral placing the body keeps its precision) and spaced no
+     * finer than the shortest step a run may take (sph2d.h) */
+    const double reach = SPH2D_SERIES_REACH * t_end, gap = t_end / SPH2D_STEP_BUDGET;
+    char b3[40], b4[40];
+    for (size_t i = 0; i < b->n; i++)
+        if (!(fabs(b->t[i]) <= reach))
+            return sph2d_error_set(k->err, SPH2D_ERR_INPUT,
+                                   "%s: %s[%zu] = %s: the series' times must lie within %s s of "
+                                   "t = 0 (%g t_end, t_end = %s s)",
+                                   k->where, f[0], i, sph2d_chk_num(b1, b->t[i]),
+                                   sph2d_chk_num(b2, reach), SPH2D_SERIES_REACH,
+                                   sph2d_chk_num(b3, t_end));
+    for (size_t i = 1; i < b->n; i++)
+        if (!(b->t[i] - b->t[i - 1] >= gap))
+            return sph2d_error_set(k->err, SPH2D_ERR_INPUT,
+                                   "%s: %s[%zu] = %s: %s s after t[%zu] = %s; samples must be at "
+                                   "least t_end / %g = %s s apart (the shortest step a run may take)",
+                                   k->where, f[0], i, sph2d_chk_num(b1, b->t[i]),
+                                   sph2d_chk_num(b4, b->t[i] - b->t[i - 1]), i - 1,
+                                   sph2d_chk_num(b2, b->t[i - 1]), SPH2D_STEP_BUDGET,
+                                   sph2d_chk_num(b3, gap));
     if (!b->hold && b->n >= 2 && !(b->t[0] <= 0.0 && b->t[b->n - 1] >= t_end))
         return sph2d_error_set(k->err, SPH2D_ERR_INPUT,
                                "%s: %s spans [%s, %s] s: it must cover the run, [0, t_end = %g] s "
@@ -142,6 +163,37 @@ static int check_outline(const chk *k, const sph2d_case *c, size_t m, const sph2
     if (!(b->outline_inset >= 0.0 && isfinite(b->outline_inset)))
         return sph2d_error_set(k->err, SPH2D_ERR_INPUT, "%s: %s/outline_inset = %s: must be >= 0 [m]",
                                k->where, gpath, sph2d_chk_num(bn, b->outline_inset));
+    /* wherever the body goes, a vertex farther from G than the domain's diagonal lies
+     * outside the domain; and the samples every SPH2D_OUTLINE_DS_DX dx along the outline
+     * (body_surface.c) must stay countable */
+    const sph2d_params *p = &c->params;
+    const double diag = hypot(p->domain_xmax - p->domain_xmin, p->domain_ymax - p->domain_ymin);
+    const double ds = SPH2D_OUTLINE_DS_DX * p->dx;
+    double samples = 0.0;
+    for (size_t i = 0; i < b->n_outline; i++) {
+        size_t j = (i + 1) % b->n_outline;
+        if (!(hypot(b->ox[i], b->oy[i]) <= diag)) {
+            char by[40];
+            return sph2d_error_set(k->err, SPH2D_ERR_INPUT,
+                                   "%s: %s[%zu] = %s, outline_y[%zu] = %s: the vertex is farther "
+                                   "from G than the domain's diagonal, %g m (outside the domain "
+                                   "wherever the body goes)",
+                                   k->where, fx, i, sph2d_chk_num(bn, b->ox[i]), i,
+                                   sph2d_chk_num(by, b->oy[i]), diag);
+        }
+        samples += ceil(hypot(b->ox[j] - b->ox[i], b->oy[j] - b->oy[i]) / ds);
+    }
+    if (!(samples <= SPH2D_OUTLINE_SAMPLES_MAX))
+        return sph2d_error_set(k->err, SPH2D_ERR_INPUT,
+                               "%s: %s, outline_y: %.0f pressure samples (one every %g dx = %g m "
+                               "along its %zu edges), more than %g",
+                               k->where, fx, samples, SPH2D_OUTLINE_DS_DX, ds, b->n_outline,
+                               SPH2D_OUTLINE_SAMPLES_MAX);
+    if (!(b->outline_inset <= diag))
+        return sph2d_error_set(k->err, SPH2D_ERR_INPUT,
+                               "%s: %s/outline_inset = %s: the samples would lie farther out than "
+                               "the domain's diagonal, %g m",
+                               k->where, gpath, sph2d_chk_num(bn, b->outline_inset), diag);
     double cs = cos(b->angle), sn = sin(b->angle), tol = 1e-3 * c->params.dx;
     for (size_t i = 0; i < c->n; i++) {
         if (c->body == NULL || c->body[i] != (int32_t)m)
