@@ -107,7 +107,7 @@ class Case:
         return int(np.asarray(self.x).size)
 
 
-def _attr(group: h5py.Group, name: str, value: ParamValue) -> None:
+def write_attribute(group: h5py.Group, name: str, value: ParamValue) -> None:
     """A scalar attribute typed as the solver reads it: int64, float64 or UTF-8 string."""
     if isinstance(value, bool):
         value = int(value)
@@ -123,7 +123,7 @@ def _attr(group: h5py.Group, name: str, value: ParamValue) -> None:
         raise TypeError(f"parameter {name!r}: unsupported type {type(value).__name__}")
 
 
-def _create(path: str) -> h5py.File:
+def create_file(path: str) -> h5py.File:
     """A new file in the 1.10 format.  Object headers of that format record creation times
     unless told not to: without them the same case gives the same bytes (the harness knows
     a run's inputs by their checksum)."""
@@ -134,13 +134,13 @@ def _create(path: str) -> h5py.File:
     return h5py.File(h5py.h5f.create(path.encode(), h5py.h5f.ACC_TRUNC, fcpl=fcpl, fapl=fapl))
 
 
-def _group(parent: h5py.Group, name: str) -> h5py.Group:
+def create_group(parent: h5py.Group, name: str) -> h5py.Group:
     gcpl = h5py.h5p.create(h5py.h5p.GROUP_CREATE)
     gcpl.set_obj_track_times(False)
     return h5py.Group(h5py.h5g.create(parent.id, name.encode(), gcpl=gcpl))
 
 
-def _dataset(group: h5py.Group, name: str, data) -> h5py.Dataset:
+def write_dataset(group: h5py.Group, name: str, data) -> h5py.Dataset:
     """A 1-D dataset as one chunk with its Fletcher-32 checksum."""
     data = np.asarray(data)
     if data.size == 0:
@@ -149,7 +149,7 @@ def _dataset(group: h5py.Group, name: str, data) -> h5py.Dataset:
     return group.create_dataset(name, data=data, chunks=data.shape, fletcher32=True, track_times=False)
 
 
-def _strings(group: h5py.Group, name: str, values: List[str]) -> h5py.Dataset:
+def write_strings(group: h5py.Group, name: str, values: List[str]) -> h5py.Dataset:
     """Fixed-length UTF-8 strings, as wide as the longest."""
     raw = [v.encode("utf-8") for v in values]
     width = max([len(r) for r in raw] + [1])
@@ -165,11 +165,11 @@ def write(case: Case, path: str) -> None:
     """Writes `case` to `path` (replacing it)."""
     n = case.n
     zeros = np.zeros(n)
-    with _create(path) as f:
+    with create_file(path) as f:
         f.attrs.create("format_version", np.int64(FORMAT_VERSION))
         if case.title:
-            _attr(f, "title", case.title)
-        part = _group(f, "particles")
+            write_attribute(f, "title", case.title)
+        part = create_group(f, "particles")
         arrays = {
             "x": np.asarray(case.x, dtype=np.float64),
             "y": np.asarray(case.y, dtype=np.float64),
@@ -185,77 +185,77 @@ def write(case: Case, path: str) -> None:
             nrm = np.asarray(case.normal, dtype=np.float64).reshape(n, 2)
             arrays["normal_x"], arrays["normal_y"] = nrm[:, 0].copy(), nrm[:, 1].copy()
         for name, arr in arrays.items():
-            ds = _dataset(part, name, arr)
-            _attr(ds, "units", PARTICLE_UNITS[name])
-        prm = _group(f, "parameters")
+            ds = write_dataset(part, name, arr)
+            write_attribute(ds, "units", PARTICLE_UNITS[name])
+        prm = create_group(f, "parameters")
         for name, value in case.parameters.items():
-            _attr(prm, name, value)
-        plugins = _group(f, "plugins")
+            write_attribute(prm, name, value)
+        plugins = create_group(f, "plugins")
         for kind in ("kernel", "eos", "rheology", "contact"):
             plugin = getattr(case, kind)
             if plugin is None:
                 continue
-            g = _group(plugins, kind)
-            _attr(g, "id", plugin.id)
+            g = create_group(plugins, kind)
+            write_attribute(g, "id", plugin.id)
             if plugin.file:
-                _attr(g, "file", plugin.file)
+                write_attribute(g, "file", plugin.file)
             for name, value in plugin.params.items():
-                _attr(g, name, value)
+                write_attribute(g, name, value)
         if case.bodies:
-            bg = _group(f, "bodies")
+            bg = create_group(f, "bodies")
             for k, b in enumerate(case.bodies):
-                _write_body(_group(bg, str(k)), b)
+                _write_body(create_group(bg, str(k)), b)
         if case.pressure_probes or case.height_gauges:
-            pg = _group(f, "probes")
+            pg = create_group(f, "probes")
             if case.pressure_probes:
-                g = _group(pg, "pressure")
+                g = create_group(pg, "pressure")
                 names = list(case.pressure_probes)
-                _dataset(g, "x", np.array([case.pressure_probes[k][0] for k in names], float))
-                _dataset(g, "y", np.array([case.pressure_probes[k][1] for k in names], float))
-                _strings(g, "name", names)
+                write_dataset(g, "x", np.array([case.pressure_probes[k][0] for k in names], float))
+                write_dataset(g, "y", np.array([case.pressure_probes[k][1] for k in names], float))
+                write_strings(g, "name", names)
                 if any(len(case.pressure_probes[k]) > 2 for k in names):
-                    _dataset(g, "support", np.array(
+                    write_dataset(g, "support", np.array(
                         [case.pressure_probes[k][2] if len(case.pressure_probes[k]) > 2 else 1.0 for k in names],
                         float))
                 if any(len(case.pressure_probes[k]) > 3 and case.pressure_probes[k][3] >= 0 for k in names):
-                    _dataset(g, "body", np.array(
+                    write_dataset(g, "body", np.array(
                         [case.pressure_probes[k][3] if len(case.pressure_probes[k]) > 3 else -1 for k in names],
                         np.int32))
             if case.height_gauges:
-                g = _group(pg, "height")
+                g = create_group(pg, "height")
                 names = list(case.height_gauges)
                 for i, key in enumerate(("x", "y0", "y1")):
-                    _dataset(g, key, np.array([case.height_gauges[k][i] for k in names], float))
-                _strings(g, "name", names)
+                    write_dataset(g, key, np.array([case.height_gauges[k][i] for k in names], float))
+                write_strings(g, "name", names)
 
 
 def _write_body(g: h5py.Group, b: Body) -> None:
     if b.name:
-        _attr(g, "name", b.name)
-    _attr(g, "motion", b.motion)
+        write_attribute(g, "name", b.name)
+    write_attribute(g, "motion", b.motion)
     for name in ("cx", "cy", "angle"):
-        _attr(g, name, float(getattr(b, name)))
+        write_attribute(g, name, float(getattr(b, name)))
     if b.motion == "free" or b.mass > 0:
-        _attr(g, "mass", float(b.mass))
+        write_attribute(g, "mass", float(b.mass))
     if b.motion == "free" or b.inertia > 0:
-        _attr(g, "inertia", float(b.inertia))
+        write_attribute(g, "inertia", float(b.inertia))
     if b.motion == "free":
         for name in ("vx", "vy", "omega", "force_x", "force_y", "torque"):
-            _attr(g, name, float(getattr(b, name)))
-        _attr(g, "fixed", int(b.fixed))
+            write_attribute(g, name, float(getattr(b, name)))
+        write_attribute(g, "fixed", int(b.fixed))
     else:
-        _attr(g, "interpolation", b.interpolation)
-        _dataset(g, "t", np.asarray(b.t, dtype=np.float64))
-        _dataset(g, "vx", np.asarray(b.series_vx, dtype=np.float64))
-        _dataset(g, "vy", np.asarray(b.series_vy, dtype=np.float64))
+        write_attribute(g, "interpolation", b.interpolation)
+        write_dataset(g, "t", np.asarray(b.t, dtype=np.float64))
+        write_dataset(g, "vx", np.asarray(b.series_vx, dtype=np.float64))
+        write_dataset(g, "vy", np.asarray(b.series_vy, dtype=np.float64))
         if b.series_omega is not None:
-            _dataset(g, "omega", np.asarray(b.series_omega, dtype=np.float64))
+            write_dataset(g, "omega", np.asarray(b.series_omega, dtype=np.float64))
     if b.outline is not None:
         o = np.asarray(b.outline, dtype=np.float64).reshape(-1, 2)
-        _dataset(g, "outline_x", o[:, 0].copy())
-        _dataset(g, "outline_y", o[:, 1].copy())
-        _attr(g, "outline_support", float(b.outline_support))
-        _attr(g, "outline_inset", float(b.outline_inset))
+        write_dataset(g, "outline_x", o[:, 0].copy())
+        write_dataset(g, "outline_y", o[:, 1].copy())
+        write_attribute(g, "outline_support", float(b.outline_support))
+        write_attribute(g, "outline_inset", float(b.outline_inset))
 
 
 def lattice(x0: float, y0: float, nx: int, ny: int, dx: float) -> tuple:

@@ -121,6 +121,10 @@ def _parser() -> argparse.ArgumentParser:
 
     m = sub.add_parser("mutate", help="run damaged copies of a case file: none may crash or hang sph2d")
     m.add_argument("case_file", metavar="CASE.h5", help="the case file to damage")
+    m.add_argument("--semantic", action="store_true",
+                   help="damage the content, not the bytes: valid HDF5 with valid checksums, wrong fields, each run "
+                        "judged (exit 2 must name the field, exit 0 must be finite)")
+    m.add_argument("--every", action="store_true", help="--semantic: list every failure, not one of each kind")
     m.add_argument("-n", "--count", type=int, default=500, help="mutants (default: %(default)s)")
     m.add_argument("--seed", type=int, default=1, help="the generator's seed (default: %(default)s)")
     m.add_argument("-j", "--workers", type=int, default=2, help="runs at once (default: %(default)s)")
@@ -280,9 +284,16 @@ def cmd_mutate(args) -> int:
     if args.count < 1 or args.workers < 1 or args.timeout <= 0:
         raise InputError("--count and --workers want whole numbers >= 1, --timeout a positive number")
     t0 = time.time()
-    summary = mutate.check(args.case_file, count=args.count, seed=args.seed, workers=args.workers,
-                           timeout=args.timeout, keep=args.keep)
-    print(summary.text())
+    if args.semantic:
+        from sphval import semantic
+
+        summary = semantic.check(args.case_file, count=args.count, seed=args.seed, workers=args.workers,
+                                 timeout=args.timeout, keep=args.keep)
+        print(summary.text(every=args.every))
+    else:
+        summary = mutate.check(args.case_file, count=args.count, seed=args.seed, workers=args.workers,
+                               timeout=args.timeout, keep=args.keep)
+        print(summary.text())
     print(f"{len(summary.failures)} failures, {time.time() - t0:.0f} s")
     return 1 if summary.failures else 0
 
