@@ -6,8 +6,9 @@ A semantic mutant is valid HDF5 with valid checksums, written by sphval's own ca
 wrong content: the damage a user's builder or an adversary can do that the checksums cannot
 see.  The case is read into a tree of groups, attributes and datasets, one field of it is
 changed (or one dataset replaced by a link, or a body's motion by an absurd series), and the
-tree is written again.  Six classes of damage, each drawn with the same weight (among those
-the case has fields for) from a seeded generator, so that a run is repeatable:
+tree is written again.  Six classes of damage, dealt in shuffled rounds (each class the case
+has fields for once a round) by a seeded generator, which also draws the field and the
+damage, so that a run is repeatable:
 
 - extreme: a numeric attribute, or one element of a numeric dataset, set to 0, -0, +-1e-300,
   +-1e-12, +-1e6, +-1e300, NaN or +-inf (an integer field: 0, -1, +-2^31, 2^62, +-2^63,
@@ -80,7 +81,7 @@ import stat
 import subprocess
 import tempfile
 from dataclasses import dataclass, field
-from typing import Callable, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Callable, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 import h5py
 import numpy as np
@@ -174,10 +175,13 @@ def _write_special(parent: h5py.Group, name: str, s: Special) -> None:
         ds = parent.create_dataset(name, shape=s.data.shape, dtype=s.data.dtype, track_times=False,
                                    external=[(s.target, 0, s.data.nbytes)])
         _write_attrs(ds, s.attrs)
-    elif s.kind == "virtual":
-        layout = h5py.VirtualLayout(shape=s.data.shape, dtype=s.data.dtype)
-        layout[:] = h5py.VirtualSource(s.target, "/data", shape=s.data.shape)
-        _write_attrs(parent.create_virtual_dataset(name, layout), s.attrs)
+    elif s.kind == "virtual":  # through the low-level calls: h5py's would record a creation time
+        space = h5py.h5s.create_simple(s.data.shape)
+        dcpl = h5py.h5p.create(h5py.h5p.DATASET_CREATE)
+        dcpl.set_obj_track_times(False)
+        dcpl.set_virtual(space, s.target.encode(), b"/data", space)
+        dsid = h5py.h5d.create(parent.id, name.encode(), h5py.h5t.py_create(s.data.dtype), space, dcpl=dcpl)
+        _write_attrs(h5py.Dataset(dsid), s.attrs)
     else:
         raise ValueError(f"unknown special dataset {s.kind!r}")
 
@@ -684,9 +688,14 @@ def applicable(tree: Group) -> Tuple[str, ...]:
     return tuple(c for c in CLASSES if c != "series" or _free_bodies(tree))
 
 
-def mutation(tree: Group, rng: random.Random, ctx: Context) -> Mutation:
-    """One seeded mutation of the tree (the tree itself is not changed)."""
-    return MAKERS[rng.choice(applicable(tree))](tree, rng, ctx)
+def mutations(tree: Group, rng: random.Random, ctx: Context) -> Iterator[Mutation]:
+    """Seeded mutations of the tree (which is not changed), the classes dealt in shuffled
+    rounds: every class the case has fields for comes once in each round."""
+    while True:
+        deck = list(applicable(tree))
+        rng.shuffle(deck)
+        for cls in deck:
+            yield MAKERS[cls](tree, rng, ctx)
 
 
 def write_mutant(tree: Group, m: Mutation, folder: pathlib.Path) -> pathlib.Path:
@@ -936,8 +945,9 @@ def check(case_path: str, count: int = 500, seed: int = 1, workers: int = 2, tim
 
         with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
             pending: collections.deque = collections.deque()
+            deal = mutations(tree, rng, ctx)
             for i in range(count):
-                m = mutation(tree, rng, ctx)
+                m = next(deal)
                 folder = pathlib.Path(tmp) / f"m{i}"
                 write_mutant(tree, m, folder)  # in this thread: the generator's order is the seed's
                 pending.append(pool.submit(one, i, m, folder))
