@@ -195,7 +195,7 @@ def test_semantic_mutants_neither_crash_hang_nor_mislead(built, sph2d, tmp_path,
     free body): each run ends within its limit; exit 2 names the field changed; exit 0 is a
     completed run with finite results; exit 3 is an instability after set-up; and what the
     format refuses is refused (sphval.semantic's judge)."""
-    summary = semantic.check(str(built[name]), count=count, seed=25, workers=2, timeout=20,
+    summary = semantic.check(str(built[name]), count=count, seed=25, workers=2, timeout=10,
                              keep=str(tmp_path / "failed"))
     assert not summary.failures, summary.text()
     table = summary.table()
