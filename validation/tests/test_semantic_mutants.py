@@ -188,14 +188,16 @@ def test_the_judge_reads_the_output(built, sph2d, tmp_path):
     assert semantic.judge("signal 7", "", m, out, tree)[:2] == ("signal 7", False)
 
 
-@pytest.mark.parametrize("name,count", [("tank", 100), ("wedge", 60), ("cylinder_restitution", 70),
-                                        ("cylinder_penalty", 70)])
-def test_semantic_mutants_neither_crash_hang_nor_mislead(built, sph2d, tmp_path, name, count):
+# a seed of its own for each case: the two cylinders have fields alike, so that one seed would
+# draw the same damage to both
+@pytest.mark.parametrize("name,count,seed", [("tank", 100, 25), ("wedge", 60, 26), ("cylinder_restitution", 70, 27),
+                                             ("cylinder_penalty", 70, 28)])
+def test_semantic_mutants_neither_crash_hang_nor_mislead(built, sph2d, tmp_path, name, count, seed):
     """A fixed seed, mutants of every class of damage the case has fields for (a series needs a
     free body): each run ends within its limit; exit 2 names the field changed; exit 0 is a
     completed run with finite results; exit 3 is an instability after set-up; and what the
     format refuses is refused (sphval.semantic's judge)."""
-    summary = semantic.check(str(built[name]), count=count, seed=25, workers=2, timeout=10,
+    summary = semantic.check(str(built[name]), count=count, seed=seed, workers=2, timeout=10,
                              keep=str(tmp_path / "failed"))
     assert not summary.failures, summary.text()
     table = summary.table()
