@@ -306,7 +306,8 @@ class Mutation:
     blame: Tuple[str, ...]  # the paths an exit 2 may name
     edit: Callable[[Group], None] = field(repr=False, compare=False, default=lambda t: None)
     extras: List[Extra] = field(default_factory=list)
-    constant_velocity: Optional[Tuple[int, float, float, float]] = None  # body, vx, vy, omega
+    # an imposed body of constant velocity: its index, (vx, vy, omega) and (cx, cy, angle) at t = 0
+    constant_velocity: Optional[Tuple[int, Tuple[float, float, float], Tuple[float, float, float]]] = None
 
     @property
     def label(self) -> str:
@@ -345,7 +346,8 @@ def _fmt(v) -> str:
     return repr(v.item() if hasattr(v, "item") else v)
 
 
-def _set_attr(path: str, value) -> Callable[[Group], None]:
+def set_attr(path: str, value) -> Callable[[Group], None]:
+    """The edit setting the attribute at path (a str, or a numpy value in its HDF5 type)."""
     owner, name = _split(path)
 
     def edit(tree: Group) -> None:
@@ -422,7 +424,7 @@ def _extreme(tree: Group, rng: random.Random, ctx: Context) -> Optional[Mutation
         negative = not f.is_attr and int(np.min(node_at(tree, f.path).data)) < 0
         v = rng.choice([v for v in INT_EXTREMES if not (negative and v >= 2 ** 63)])  # no type holds both
         value, refuse = _int_value(v), f.path == "/format_version" and v != 2
-    edit = _set_attr(f.path, value) if f.is_attr else _set_element(f.path, i, value.item())
+    edit = set_attr(f.path, value) if f.is_attr else _set_element(f.path, i, value.item())
     return Mutation("extreme", f.path, f"{at} = {_fmt(value)} (was {_fmt(old)})", refuse, (f.path,), edit)
 
 
@@ -491,7 +493,7 @@ def _moved(tree: Group, rng: random.Random, ctx: Context) -> Optional[Mutation]:
             y1 = new if f.name == "y1" else float(g.members["y1"].data[i])
             refuse = refuse or not y0 < y1
     value = np.float64(new)
-    edit = _set_attr(f.path, value) if f.is_attr else _set_element(f.path, i, float(value))
+    edit = set_attr(f.path, value) if f.is_attr else _set_element(f.path, i, float(value))
     return Mutation("moved", f.path, f"{at} {how} (was {old:g})", refuse, (f.path,), edit)
 
 
@@ -558,7 +560,8 @@ def _series(tree: Group, rng: random.Random, ctx: Context) -> Optional[Mutation]
 
     blame = tuple(f"{base}/{n}" for n in ("t", "vx", "vy", "omega", "interpolation"))
     return Mutation("series", f"{base}/t", how, refuse, blame, edit,
-                    constant_velocity=(int(k), *v0) if constant and variant == "wide" else None)
+                    constant_velocity=(int(k), v0, tuple(float(b.attrs.get(n, 0.0)) for n in ("cx", "cy", "angle")))
+                    if constant and variant == "wide" else None)
 
 
 def _string(tree: Group, rng: random.Random, ctx: Context) -> Optional[Mutation]:
@@ -582,7 +585,7 @@ def _string(tree: Group, rng: random.Random, ctx: Context) -> Optional[Mutation]
         refuse = _read(f.path)
     else:
         refuse = choices is not None and new not in choices
-    edit = _set_attr(f.path, new) if f.is_attr else _set_element(f.path, i, new)
+    edit = set_attr(f.path, new) if f.is_attr else _set_element(f.path, i, new)
     return Mutation("string", f.path, f"{at} = {_fmt(new)} (was {_fmt(old)})", refuse, (f.path,), edit)
 
 
@@ -611,7 +614,7 @@ def _plugin(tree: Group, rng: random.Random, ctx: Context) -> Optional[Mutation]
         if variant == "id of another plugin":  # a working plugin, whose parameters may differ
             refuse = False
             blame = tuple(f"{base}/{n}" for n in sorted(set(plugins.members[kind].attrs) | {"id", "file"}))
-        edit = _set_attr(path, new)
+        edit = set_attr(path, new)
         detail = f"= {new!r} (was {pid!r})"
     else:
         path = f"{base}/file"
@@ -629,7 +632,7 @@ def _plugin(tree: Group, rng: random.Random, ctx: Context) -> Optional[Mutation]
             name = "missing.so"
         else:
             name = CASE_NAME
-        edit = _set_attr(path, name)
+        edit = set_attr(path, name)
         detail = f"= {name!r}: {variant[5:]}" + (f" ({len(extras[0].payload)} bytes of {real})"
                                                   if variant == "file truncated" else "")
     return Mutation("plugin", path, detail, refuse, blame, edit, extras)
@@ -798,13 +801,21 @@ def check_output(path: pathlib.Path, tree: Group, m: Mutation) -> Optional[Tuple
                                                                               outlined)))
                         if bad.any():
                             return "exit 0 non-finite", f"/series/{group}/{name}[{int(np.argmax(bad))}, {col}]"
-            if m.constant_velocity:
-                k, *want = m.constant_velocity
-                for name, v in zip(("vx", "vy", "omega"), want):
-                    got = f["series/bodies"][name][:, k]
-                    if not np.allclose(got, v, rtol=1e-9, atol=1e-12):
-                        worst = got[int(np.argmax(np.abs(got - v)))]
-                        return "exit 0 wrong result", f"/series/bodies/{name} = {worst:g}, imposed {v:g}"
+            if m.constant_velocity:  # it moves as v t and reports v at every sample
+                k, v, start = m.constant_velocity
+                t = f["series/diagnostics/time"][...]
+                series = f["series/bodies"]
+                for name, want in zip(("vx", "vy", "omega"), v):
+                    got = series[name][:, k]
+                    if not np.allclose(got, want, rtol=1e-9, atol=1e-12):
+                        worst = got[int(np.argmax(np.abs(got - want)))]
+                        return "exit 0 wrong result", f"/series/bodies/{name} = {worst:g}, imposed {want:g}"
+                for name, x0, want in zip(("x", "y", "angle"), start, v):
+                    got, exact = series[name][:, k], x0 + want * t
+                    if not np.allclose(got, exact, rtol=0, atol=1e-9 * max(1.0, abs(x0))):
+                        i = int(np.argmax(np.abs(got - exact)))
+                        return ("exit 0 wrong result", f"/series/bodies/{name} = {got[i]:.9g} at t = {t[i]:g} s, "
+                                f"{exact[i]:.9g} at the imposed velocity")
     except (OSError, KeyError) as e:
         return "exit 0 output unreadable", str(e)
     return None

@@ -204,3 +204,57 @@ def test_semantic_mutants_neither_crash_hang_nor_mislead(built, sph2d, tmp_path,
     tree = semantic.read_tree(str(built[name]))
     for cls in semantic.applicable(tree):  # every class, dealt in rounds
         assert sum(table.get(cls, {}).values()) >= count // len(semantic.applicable(tree)), summary.text()
+
+
+def _drawn(tree, cls, *texts):
+    """The first mutation of a class whose label holds all the texts, from a seeded generator."""
+    ctx = semantic.Context.from_solver()
+    rng = random.Random(1)
+    for _ in range(5000):
+        m = semantic.MAKERS[cls](tree, rng, ctx)
+        if all(t in m.label for t in texts):
+            return m
+    raise AssertionError(f"no {cls} mutation {texts} drawn")
+
+
+def _attr(cls, path, value, refuse=False):
+    return semantic.Mutation(cls, path, f"= {value!r}", refuse, (path,), semantic.set_attr(path, value))
+
+
+# The issue's examples (issue 25), each judged as the random mutants are
+EXAMPLES = [
+    ("cylinder_restitution", lambda t: _attr("extreme", "/plugins/eos/c0", np.float64(1e300))),
+    ("cylinder_restitution", lambda t: _attr("string", "/plugins/contact/id", "", refuse=True)),
+    ("tank", lambda t: _attr("string", "/parameters/integrator", "verlet\0junk", refuse=True)),
+    ("tank", lambda t: _attr("string", "/parameters/integrator", "symplectic" + "x" * 4000, refuse=True)),
+    ("tank", lambda t: _attr("extreme", "/parameters/cfl", np.float64(1e-300))),
+    ("tank", lambda t: _attr("extreme", "/parameters/dt_fixed", np.float64(1e-300))),
+    ("tank", lambda t: _attr("extreme", "/parameters/dt_fixed", np.float64(1e-12))),
+    ("tank", lambda t: _attr("extreme", "/parameters/h", np.float64(1e-300))),
+    ("tank", lambda t: _attr("extreme", "/plugins/eos/c0", np.float64(1e-300))),
+    ("tank", lambda t: _attr("extreme", "/plugins/eos/rho0", np.float64(1e300))),
+    ("tank", lambda t: _attr("moved", "/parameters/hydrostatic_surface_y", np.float64(1e6))),
+    ("cylinder_penalty", lambda t: _attr("extreme", "/bodies/0/vx", np.float64(1e300))),
+    ("cylinder_penalty", lambda t: _attr("extreme", "/bodies/0/omega", np.float64(1e6))),
+    ("cylinder_penalty", lambda t: _drawn(t, "moved", "/bodies/0/outline_y [", "moved by +1e+06 m")),
+    ("cylinder_penalty", lambda t: _drawn(t, "series", "times [-1e300, 1e300] (linear)")),
+    ("cylinder_penalty", lambda t: _drawn(t, "series", "1e-300 s apart")),
+    ("tank", lambda t: _drawn(t, "plugin", "kernel/file = 'kernel.so': truncated")),
+    ("tank", lambda t: _drawn(t, "plugin", "kernel/file = 'kernel.so': fifo")),
+    ("tank", lambda t: _drawn(t, "plugin", "eos/file = 'eos.so': directory")),
+    ("tank", lambda t: _drawn(t, "link", "/particles/x replaced by an external link to a copy")),
+    ("tank", lambda t: _drawn(t, "link", "/particles/rho replaced by an external link to a FIFO")),
+]
+
+
+@pytest.mark.parametrize("k", range(len(EXAMPLES)))
+def test_the_issues_examples_are_judged_right(built, sph2d, tmp_path, k):
+    """Each damage the issue names, on the case it names: refused naming the field, or run
+    to a finite, completed result (or an instability after set-up), within the time limit."""
+    name, make = EXAMPLES[k]
+    tree = semantic.read_tree(str(built[name]))
+    m = make(tree)
+    semantic.write_mutant(tree, m, tmp_path / "m")
+    result, err = semantic.run_one(sph2d, tmp_path / "m", 10)
+    outcome, ok, found = semantic.judge(result, err, m, tmp_path / "m" / "out.h5", tree)
+    assert ok, (m.label, outcome, found or err)
