@@ -49,7 +49,7 @@ under a time limit (its process group is killed then) and 4 GB of address space.
   format does not allow NaN (docs/case-format.md, "Output file"): every frame's x, y, vx, vy,
   rho and p, every series (a probe's pressure and height may be NaN, a body's pressure
   integral where it has no outline, edis when energy_work = 0); an imposed body of constant
-  velocity must report that velocity;
+  velocity must report that velocity and move by it;
 - exit 3 (an instability) is allowed once the run has started: one that ends the run at
   set-up, before the output is opened, is a failure ("exit 3 at set-up": the issue's "set-up
   failures must be exit 2 naming the parameter"); one in the first step is allowed and
