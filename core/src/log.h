@@ -15,4 +15,11 @@ __attribute__((visibility("hidden"))) void sph2d_log_message(int level, const ch
 __attribute__((visibility("hidden"))) const char *sph2d_quote(char *buf, size_t size, const char *s,
                                                               size_t len);
 
+/* How a message names field `name` of `where`: by its path when `where` ends in an HDF5 group
+ * path ("case.h5: /parameters" gives "case.h5: /parameters/cfl"), else by its name
+ * ("lib.so: parameter 'cfl'", with `what` = "parameter").  Returns buf (paramset.c). */
+__attribute__((visibility("hidden"))) const char *sph2d_field_name(const char *where, const char *what,
+                                                                   const char *name, char *buf,
+                                                                   size_t len);
+
 #endif

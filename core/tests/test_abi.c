@@ -279,7 +279,7 @@ static void test_parameter_checks(void **st)
 
     sph2d_plugin_choice c = choice("nope");
     assert_int_equal(sph2d_instance_create(r, SPH2D_KIND_KERNEL, &c, "w", &in, &err), SPH2D_ERR_INPUT);
-    assert_non_null(strstr(err.message, "unknown kernel plugin 'nope'"));
+    assert_non_null(strstr(err.message, "w: field 'id' = \"nope\": no kernel plugin of that id"));
     assert_non_null(strstr(err.message, "wendland")); /* lists what exists */
     sph2d_paramset_free(c.params);
 
@@ -288,7 +288,7 @@ static void test_parameter_checks(void **st)
     sph2d_paramset_set_double(c.params, "zzz", 1.0);
     sph2d_error_clear(&err);
     assert_int_equal(sph2d_instance_create(r, SPH2D_KIND_EOS, &c, "w", &in, &err), SPH2D_ERR_INPUT);
-    assert_non_null(strstr(err.message, "unknown parameter 'zzz'"));
+    assert_non_null(strstr(err.message, "w: parameter 'zzz': not a parameter of eos 'tait'"));
     sph2d_paramset_free(c.params);
 
     c = choice("tait");
@@ -308,7 +308,7 @@ static void test_parameter_checks(void **st)
     c = choice("tait"); /* c0 is required */
     sph2d_error_clear(&err);
     assert_int_equal(sph2d_instance_create(r, SPH2D_KIND_EOS, &c, "w", &in, &err), SPH2D_ERR_INPUT);
-    assert_non_null(strstr(err.message, "missing required parameter 'c0'"));
+    assert_non_null(strstr(err.message, "w: parameter 'c0': missing, a required parameter of eos 'tait'"));
     sph2d_paramset_free(c.params);
 
     c = choice("tait");

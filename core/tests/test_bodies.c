@@ -177,7 +177,7 @@ static void test_body_speed_named(void **st)
                 c.bodies[0].vx = 1e300;
             else
                 c.bodies[0].omega = 1e6;
-            const char *want[] = {"/bodies/0 (unnamed): vx = ", q == 0 ? "vx = 1e+300" : "omega = 1000000"};
+            const char *want[] = {"/bodies/0/vx, vy, omega = ", q == 0 ? "= 1e+300, 0, 0 (unnamed)" : "= 0, 0, 1000000 (unnamed)"};
             refused_with(&c, want, 2);
         } else {
             const double t[] = {0.0, 2.0}, vx[] = {50.0, 50.0}, vy[] = {0.0, 0.0};

@@ -296,7 +296,7 @@ static void test_implausible_start_refused(void **st)
     (void)st;
     const tank_spec t = {0.02, 1.3, 0.6, 0.6, 0.4, 0.4, 20.0, 1000.0, 9.81, 1, "wendland", 0.02};
     const char *want[] = {"/particles/vx[7] = 1e+96", "/particles/rho[7] = 1300", "/particles/mass[7] = 4",
-                          "/parameters/h = 0.1 m is 5 dx"};
+                          "/parameters/h, dx = 0.1, 0.02 m: h is 5 dx"};
     for (int q = 0; q < 4; q++) {
         sph2d_case c;
         assert_int_equal(tank_build(&c, &t), 0);
@@ -350,14 +350,14 @@ static void test_endless_run_refused(void **st)
     struct {
         const char *want[2];
     } cases[] = {
-        {{"'cfl' = 1e-300", "must be >= 0.001"}},
+        {{"/parameters/cfl = 1e-300", "must be >= 0.001"}},
         {{"/parameters/dt_fixed = 1e-300 s: below 1e-06 of the acoustic step", "c0 = 20 m/s"}},
         {{"/parameters/dt_fixed = 1e-12 s: below", "cfl = 0.2, h = 0.026"}},
         {{"/parameters/dt_fixed = 1e-09 s: t_end = 10 s would take 1e+10 steps", "1e+09"}},
         {{"/parameters/cfl = 0.001, h = 0.026", "more than the 1e+09"}},
-        {{"/parameters/cfl = 0.2", "c0 = 1e+300 m/s of /plugins/eos (tait: rho0 = 1000, c0 = 1e+300"}},
-        {{"/parameters/h = 1e-300 m is 5e-299 dx", "0.5 to 4"}},
-        {{"/parameters/h = 1e-09 m (dx = 1e-09 m) against the domain of 1.2 x 1.2 m", "1e+10 h^2"}},
+        {{"/parameters/cfl = 0.2", "c0 = 1e+300 m/s of /plugins/eos/rho0, c0, gamma, p0 = 1000, 1e+300, 7, 0 (tait)"}},
+        {{"/parameters/h, dx = 1e-300, ", "h is 5e-299 dx; the smoothing length must be 0.5 to 4"}},
+        {{"/parameters/h = 1e-09 m against the domain /parameters/domain_xmin, domain_xmax, domain_ymin, domain_ymax = ", "(1.2 x 1.2 m): h must be at most its larger side and the domain at most 1e+10 h^2"}},
     };
     for (size_t q = 0; q < sizeof cases / sizeof cases[0]; q++) {
         sph2d_case c;
@@ -396,10 +396,10 @@ static void test_eos_state_checked_at_start(void **st)
             sph2d_paramset_set_double(c.eos.params, "c0", 1e300);
         c.params.hydrostatic_init = q > 0;
         c.params.hydrostatic_surface_y = q == 2 ? 1e6 : 0.41;
-        const char *w0[] = {"/plugins/eos (tait: rho0 = 1000, c0 = 1e+300", "nan Pa, c = 1e+300 m/s",
+        const char *w0[] = {"/plugins/eos/rho0, c0, gamma, p0 = 1000, 1e+300, 7, 0 (tait)", "nan Pa, c = 1e+300 m/s",
                             "at particle 0 (rho = 1000 kg/m3)"};
         const char *w1[] = {"/parameters/hydrostatic_surface_y = 0.41 m, gravity_y = -9.81 m s-2 "
-                            "with /plugins/eos (tait: rho0 = 1000, c0 = 1e+300",
+                            "with /plugins/eos/rho0, c0, gamma, p0 = 1000, 1e+300, 7, 0 (tait)",
                             "the hydrostatic start failed (", "nan Pa has no density"};
         const char *w2[] = {"/parameters/hydrostatic_surface_y = 1000000: outside the domain"};
         refused_with(&c, q == 0 ? w0 : q == 1 ? w1 : w2, q == 2 ? 1 : 3);

@@ -211,7 +211,7 @@ def test_set_reaches_the_plugin(sph2d, build_dir):
     (["--set", "c0=fast"], "--set c0=fast: not a number"),
     (["--set", "c0=20", "--set", "zeta=1"], "--set zeta: no plugin checked declares that parameter"),
     (["--set", "c0=-1"], "parameter 'c0' = -1"),
-    ([], "missing required parameter 'c0'"),
+    ([], "parameter 'c0': missing, a required parameter of eos 'tait'"),
     (["--bogus"], "unknown option"),
 ])
 def test_bad_input_exits_2(sph2d, build_dir, args, message):

@@ -49,16 +49,16 @@ def _far_times(f):
 
 EDITS = [
     # an EOS whose state is NaN at every particle (exit 0 before, p = NaN in every frame)
-    ("cylinder_in_tank", _attr("/plugins/eos/c0", 1e300), "/plugins/eos (tait: rho0 = 1000, c0 = 1e+300"),
+    ("cylinder_in_tank", _attr("/plugins/eos/c0", 1e300), "/plugins/eos/rho0, c0, gamma, p0 = 1000, 1e+300, 7, 0 (tait)"),
     # runs that would never end
-    ("cylinder_in_tank", _attr("/parameters/cfl", 1e-300), "'cfl' = 1e-300"),
+    ("cylinder_in_tank", _attr("/parameters/cfl", 1e-300), "/parameters/cfl = 1e-300"),
     ("cylinder_in_tank", _attr("/parameters/dt_fixed", 1e-300), "/parameters/dt_fixed = 1e-300 s"),
     ("cylinder_in_tank", _attr("/parameters/dt_fixed", 1e-12), "/parameters/dt_fixed = 1e-12 s"),
     ("wedge", _attr("/plugins/eos/c0", 1e300), "c0 = 1e+300 m/s of /plugins/eos"),
     ("cylinder_in_tank", _raise_vertex, "/bodies/0/outline_x[3] = "),
     # the field the user must change, not the kernel or the body's particles
     ("cylinder_in_tank", _attr("/parameters/h", 1e-300), "/parameters/h = 1e-300 m"),
-    ("cylinder_in_tank", _attr("/bodies/0/vx", 1e300), "/bodies/0 (disc): vx = 1e+300"),
+    ("cylinder_in_tank", _attr("/bodies/0/vx", 1e300), "/bodies/0/vx, vy, omega = 1e+300, "),
     ("cylinder_in_tank", _attr("/bodies/0/omega", 1e6), "omega = 1000000"),
     ("wedge", _far_times, "/bodies/0/t[0] = -1e+300"),
     ("wedge", _attr("/parameters/hydrostatic_surface_y", 1e6), "/parameters/hydrostatic_surface_y = 1000000"),

@@ -118,7 +118,7 @@ def test_bad_input_exit_2_names_the_field(sph2d, tmp_path):
     case.eos.params["zzz"] = 1.0
     casefile.write(case, str(path))
     r = run(sph2d, "run", str(path), "-o", str(tmp_path / "o.h5"))
-    assert r.returncode == 2 and "unknown parameter 'zzz'" in r.stderr
+    assert r.returncode == 2 and "/plugins/eos/zzz: not a parameter of eos 'tait'" in r.stderr
 
 
 def test_instability_exit_3_keeps_a_valid_file(sph2d, tmp_path):

@@ -101,9 +101,12 @@ int sph2d_paramset_used(const sph2d_paramset *ps, size_t i);
 
 /* Checks every entry of `ps` against a NULL-terminated spec list: unknown names, wrong
  * types, out-of-bounds values and missing REQUIRED ones are refused with a message that
- * begins with `where` (e.g. "case.h5: /plugins/eos").  Returns 0 or SPH2D_ERR_INPUT. */
+ * begins with `where`.  When `where` ends in an HDF5 group path ("case.h5: /plugins/eos"),
+ * the parameter is named by its field's path ("case.h5: /plugins/eos/rho0 = -1: must be >
+ * 0 [kg m-3]"), else by its name ("lib.so: parameter 'rho0' = -1: ...").  `owner` (may be
+ * NULL) names whose parameters they are ("eos 'tait'").  Returns 0 or SPH2D_ERR_INPUT. */
 int sph2d_params_check(const sph2d_paramset *ps, const sph2d_param_spec *const *specs,
-                       const char *where, sph2d_error *err);
+                       const char *where, const char *owner, sph2d_error *err);
 /* Checks one numeric value against a spec's bounds; same message style. */
 int sph2d_param_check_value(const sph2d_param_spec *spec, double v, const char *where,
                             sph2d_error *err);

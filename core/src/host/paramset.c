@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "sph2d/sph2d.h"
+#include "log.h"
 
 typedef struct entry {
     char *name;
@@ -142,23 +143,41 @@ static const char *type_name(int type)
     }
 }
 
+const char *sph2d_field_name(const char *where, const char *what, const char *name, char *buf,
+                             size_t len)
+{
+    const char *last = strrchr(where, ':');
+    const char *tail = last ? last + 1 : where;
+    while (*tail == ' ')
+        tail++;
+    if (*tail == '/')
+        snprintf(buf, len, "%s%s%s", where, tail[strlen(tail) - 1] == '/' ? "" : "/", name);
+    else
+        snprintf(buf, len, "%s: %s '%s'", where, what, name);
+    return buf;
+}
+
+static const char *field_of(const char *where, const char *name, char *buf, size_t len)
+{
+    return sph2d_field_name(where, "parameter", name, buf, len);
+}
+
 int sph2d_param_check_value(const sph2d_param_spec *spec, double v, const char *where,
                             sph2d_error *err)
 {
+    char f[1200];
+    field_of(where, spec->name, f, sizeof f);
     if (!isfinite(v))
-        return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: parameter '%s' = %g: must be finite",
-                               where, spec->name, v);
+        return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s = %g: must be finite", f, v);
     if (spec->flags & SPH2D_PARAM_HAS_MIN) {
         int excl = (spec->flags & SPH2D_PARAM_MIN_EXCLUSIVE) != 0;
         if (excl ? !(v > spec->min) : !(v >= spec->min))
-            return sph2d_error_set(err, SPH2D_ERR_INPUT,
-                                   "%s: parameter '%s' = %.17g: must be %s %g [%s]", where,
-                                   spec->name, v, excl ? ">" : ">=", spec->min, spec->unit);
+            return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s = %.17g: must be %s %g [%s]", f, v,
+                                   excl ? ">" : ">=", spec->min, spec->unit);
     }
     if ((spec->flags & SPH2D_PARAM_HAS_MAX) && !(v <= spec->max))
-        return sph2d_error_set(err, SPH2D_ERR_INPUT,
-                               "%s: parameter '%s' = %.17g: must be <= %g [%s]", where,
-                               spec->name, v, spec->max, spec->unit);
+        return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s = %.17g: must be <= %g [%s]", f, v,
+                               spec->max, spec->unit);
     return SPH2D_OK;
 }
 
@@ -171,11 +190,16 @@ static const sph2d_param_spec *spec_find(const sph2d_param_spec *const *specs, c
 }
 
 int sph2d_params_check(const sph2d_paramset *ps, const sph2d_param_spec *const *specs,
-                       const char *where, sph2d_error *err)
+                       const char *where, const char *owner, sph2d_error *err)
 {
+    char of[300] = "";
+    if (owner != NULL && owner[0] != '\0')
+        snprintf(of, sizeof of, " of %s", owner);
+    char f[1200];
     for (size_t k = 0; k < sph2d_paramset_count(ps); k++) {
         const entry *e = &ps->e[k];
         const sph2d_param_spec *sp = spec_find(specs, e->name);
+        field_of(where, e->name, f, sizeof f);
         if (sp == NULL) {
             char known[512] = "";
             size_t len = 0;
@@ -186,15 +210,14 @@ int sph2d_params_check(const sph2d_paramset *ps, const sph2d_param_spec *const *
             }
             if (len >= sizeof known)
                 len = sizeof known - 1;
-            return sph2d_error_set(err, SPH2D_ERR_INPUT,
-                                   "%s: unknown parameter '%s' (known: %s)", where, e->name,
-                                   len ? known : "none");
+            return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: not a parameter%s (known: %s)", f,
+                                   of, len ? known : "none");
         }
         int ok_type = e->type == (int)sp->type ||
                       (sp->type == SPH2D_PARAM_DOUBLE && e->type == SPH2D_PARAM_INT);
         if (!ok_type)
-            return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: parameter '%s' is %s, expected %s",
-                                   where, e->name, type_name(e->type), type_name((int)sp->type));
+            return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s is %s, expected %s", f,
+                                   type_name(e->type), type_name((int)sp->type));
         if (sp->type != SPH2D_PARAM_STRING) {
             int rc = sph2d_param_check_value(sp, e->d, where, err);
             if (rc != SPH2D_OK)
@@ -203,7 +226,8 @@ int sph2d_params_check(const sph2d_paramset *ps, const sph2d_param_spec *const *
     }
     for (size_t j = 0; specs != NULL && specs[j] != NULL; j++)
         if ((specs[j]->flags & SPH2D_PARAM_REQUIRED) && sph2d_paramset_find(ps, specs[j]->name) < 0)
-            return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: missing required parameter '%s' [%s]",
-                                   where, specs[j]->name, specs[j]->unit);
+            return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: missing, a required parameter%s [%s]",
+                                   field_of(where, specs[j]->name, f, sizeof f), of,
+                                   specs[j]->unit);
     return SPH2D_OK;
 }

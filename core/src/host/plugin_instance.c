@@ -161,7 +161,7 @@ int sph2d_instance_create(sph2d_registry *r, int kind, const sph2d_plugin_choice
     const char *file = NULL;
     const sph2d_plugin_info *info = sph2d_registry_find(r, kind, choice->id, &file);
     if (info == NULL) {
-        char known[512] = "";
+        char known[512] = "", fbuf[700], qbuf[200];
         size_t len = 0;
         for (size_t k = 0; k < sph2d_registry_count(r) && len + 2 < sizeof known; k++) {
             const sph2d_plugin_info *p = sph2d_registry_get(r, k, NULL);
@@ -176,12 +176,15 @@ int sph2d_instance_create(sph2d_registry *r, int kind, const sph2d_plugin_choice
             return sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: %s plugin '%s' not found: the "
                                    "plugin search ran out of memory", where, kname, choice->id);
         return sph2d_error_set(err, SPH2D_ERR_INPUT,
-                               "%s: unknown %s plugin '%s' (found: %s; see `sph2d plugins`)", where,
-                               kname, choice->id, len ? known : "none");
+                               "%s = %s: no %s plugin of that id (found: %s; see `sph2d plugins`)",
+                               sph2d_field_name(where, "field", "id", fbuf, sizeof fbuf),
+                               sph2d_quote(qbuf, sizeof qbuf, choice->id, strlen(choice->id)),
+                               kname, len ? known : "none");
     }
-    char pwhere[600];
+    char pwhere[600], owner[300];
     snprintf(pwhere, sizeof pwhere, "%s (%s '%s')", where, kname, info->id);
-    int rc = sph2d_params_check(choice->params, info->params, pwhere, err);
+    snprintf(owner, sizeof owner, "%s '%s'", kname, info->id);
+    int rc = sph2d_params_check(choice->params, info->params, where, owner, err);
     if (rc != SPH2D_OK)
         return rc;
 

@@ -161,10 +161,10 @@ int sph2d_chk_inside(const chk *k, const char *field, const double *a, size_t n,
     for (size_t i = 0; i < n; i++)
         if (!(a[i] >= lo && a[i] <= hi))
             return sph2d_error_set(k->err, SPH2D_ERR_INPUT,
-                                   "%s: %s[%zu] = %s: outside the domain [%s, %s] (%s)", k->where,
-                                   field, first + i, sph2d_chk_num(b, a[i]), sph2d_chk_num(bl, lo),
-                                   sph2d_chk_num(bh, hi),
-                                   is_x ? "domain_xmin, domain_xmax" : "domain_ymin, domain_ymax");
+                                   "%s: %s[%zu] = %s: outside the domain, /parameters/%s = %s, %s",
+                                   k->where, field, first + i, sph2d_chk_num(b, a[i]),
+                                   is_x ? "domain_xmin, domain_xmax" : "domain_ymin, domain_ymax",
+                                   sph2d_chk_num(bl, lo), sph2d_chk_num(bh, hi));
     return SPH2D_OK;
 }
 
@@ -198,7 +198,7 @@ static int check_params(const chk *k, const sph2d_params *p)
             if (row->choices != NULL) {
                 if (v < 0 || (uint64_t)v >= count_choices(row->choices))
                     rc = sph2d_error_set(k->err, SPH2D_ERR_INPUT,
-                                         "%s: parameter '%s' = %lld: not an index of %s", where,
+                                         "%s/%s = %lld: not an index of %s", where,
                                          row->spec.name, (long long)v, row->choices);
             } else {
                 rc = sph2d_param_check_value(&row->spec, (double)v, where, k->err);
@@ -216,15 +216,16 @@ static int check_params(const chk *k, const sph2d_params *p)
     for (int d = 0; d < 2; d++)
         if (!(dom[d].a < dom[d].b))
             return sph2d_error_set(k->err, SPH2D_ERR_INPUT,
-                                   "%s/%s = %s: must be < %s = %s", where, dom[d].lo,
-                                   sph2d_chk_num(b1, dom[d].a), dom[d].hi, sph2d_chk_num(b2, dom[d].b));
+                                   "%s/%s, %s = %s, %s: the first must be < the second", where,
+                                   dom[d].lo, dom[d].hi, sph2d_chk_num(b1, dom[d].a),
+                                   sph2d_chk_num(b2, dom[d].b));
     /* the free surface of a hydrostatic start is in the tank: one far above it would press
      * every particle to a density no EOS holds */
     if (p->hydrostatic_init && !(p->hydrostatic_surface_y >= p->domain_ymin &&
                                  p->hydrostatic_surface_y <= p->domain_ymax))
         return sph2d_error_set(k->err, SPH2D_ERR_INPUT,
-                               "%s/hydrostatic_surface_y = %s: outside the domain [%s, %s] "
-                               "(domain_ymin, domain_ymax)",
+                               "%s/hydrostatic_surface_y = %s: outside the domain, "
+                               "/parameters/domain_ymin, domain_ymax = %s, %s",
                                where, sph2d_chk_num(b1, p->hydrostatic_surface_y),
                                sph2d_chk_num(b2, p->domain_ymin), sph2d_chk_num(b3, p->domain_ymax));
     return SPH2D_OK;

@@ -185,10 +185,10 @@ static int check_outline(const chk *k, const sph2d_case *c, size_t m, const sph2
     }
     if (!(samples <= SPH2D_OUTLINE_SAMPLES_MAX))
         return sph2d_error_set(k->err, SPH2D_ERR_INPUT,
-                               "%s: %s, outline_y: %.0f pressure samples (one every %g dx = %g m "
-                               "along its %zu edges), more than %g",
-                               k->where, fx, samples, SPH2D_OUTLINE_DS_DX, ds, b->n_outline,
-                               SPH2D_OUTLINE_SAMPLES_MAX);
+                               "%s: %s, outline_y: %.0f pressure samples (one every %g dx = %g m, "
+                               "/parameters/dx = %g m, along its %zu edges), more than %g",
+                               k->where, fx, samples, SPH2D_OUTLINE_DS_DX, ds, c->params.dx,
+                               b->n_outline, SPH2D_OUTLINE_SAMPLES_MAX);
     if (!(b->outline_inset <= diag))
         return sph2d_error_set(k->err, SPH2D_ERR_INPUT,
                                "%s: %s/outline_inset = %s: the samples would lie farther out than "
@@ -201,12 +201,15 @@ static int check_outline(const chk *k, const sph2d_case *c, size_t m, const sph2
         double rx = c->x[i] - b->cx, ry = c->y[i] - b->cy;
         double u = cs * rx + sn * ry, v = -sn * rx + cs * ry; /* the body frame */
         if (!inside_polygon(b->ox, b->oy, b->n_outline, u, v, tol)) {
-            char bx[40], by[40];
+            char bx[40], by[40], gx[40], gy[40], ga[40];
             return sph2d_error_set(k->err, SPH2D_ERR_INPUT,
                                    "%s: %s, outline_y do not enclose the body's particle %zu "
-                                   "(/particles/x = %s, y = %s; body frame u = %g, v = %g m)",
-                                   k->where, fx, i, sph2d_chk_num(bx, c->x[i]),
-                                   sph2d_chk_num(by, c->y[i]), u, v);
+                                   "(/particles/x[%zu] = %s, y[%zu] = %s; u = %g, v = %g m in "
+                                   "the frame of %s/cx, cy, angle = %s, %s, %s)",
+                                   k->where, fx, i, i, sph2d_chk_num(bx, c->x[i]), i,
+                                   sph2d_chk_num(by, c->y[i]), u, v, gpath,
+                                   sph2d_chk_num(gx, b->cx), sph2d_chk_num(gy, b->cy),
+                                   sph2d_chk_num(ga, b->angle));
         }
     }
     return SPH2D_OK;

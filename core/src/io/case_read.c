@@ -527,7 +527,7 @@ static int read_parameters(const rd *r, hid_t file, sph2d_case *c)
                                  rows[q].spec.name);
                 len += w > 0 ? (size_t)w : 0;
             }
-            rc = rd_bad(r, "/parameters: unknown parameter '%s' (known: %s)", names[k], known);
+            rc = rd_bad(r, "/parameters/%s: not a parameter of the format (known: %s)", names[k], known);
         } else {
             rc = read_param(r, g, &rows[j], &c->params);
         }
@@ -539,7 +539,7 @@ static int read_parameters(const rd *r, hid_t file, sph2d_case *c)
         for (size_t k = 0; k < nn && !found; k++)
             found = strcmp(names[k], rows[j].spec.name) == 0;
         if (!found)
-            rc = rd_bad(r, "/parameters: missing required parameter '%s' [%s] (%s)",
+            rc = rd_bad(r, "/parameters/%s: missing, a required parameter [%s] (%s)",
                      rows[j].spec.name, rows[j].spec.unit, rows[j].spec.description);
     }
 done:

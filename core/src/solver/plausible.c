@@ -18,34 +18,46 @@ static const char *num(char buf[40], double v)
     return buf;
 }
 
+/* "/plugins/eos/rho0, c0, gamma, p0 = 1000, 20, 7, 0 (tait)": the EOS's parameters as it
+ * reads them (the defaults it took included), each named by the case file's path, so that a
+ * message naming the EOS names the field to change. */
 void sph2d_eos_describe(const sph2d_sim *s, char *buf, size_t len)
 {
     const sph2d_paramset *ps = sph2d_instance_params(s->eos);
     size_t n = ps ? sph2d_paramset_count(ps) : 0, at = 0;
-    int w = snprintf(buf, len, "/plugins/eos (%s:", s->eos_d->info.id);
+    if (n == 0) {
+        snprintf(buf, len, "/plugins/eos (%s, no parameters)", s->eos_d->info.id);
+        return;
+    }
+    int w = snprintf(buf, len, "/plugins/eos/");
+    for (size_t i = 0; i < n && w >= 0 && (at += (size_t)w) < len; i++)
+        w = snprintf(buf + at, len - at, "%s%s", i ? ", " : "", sph2d_paramset_name(ps, i));
     for (size_t i = 0; i < n && w >= 0 && (at += (size_t)w) < len; i++) {
         char b[40];
-        const char *name = sph2d_paramset_name(ps, i);
+        const char *sep = i ? ", " : " = ";
         int type = sph2d_paramset_type(ps, i);
         if (type == SPH2D_PARAM_STRING)
-            w = snprintf(buf + at, len - at, "%s %s = \"%s\"", i ? "," : "", name,
-                         sph2d_paramset_get_string(ps, i));
+            w = snprintf(buf + at, len - at, "%s\"%s\"", sep, sph2d_paramset_get_string(ps, i));
         else if (type == SPH2D_PARAM_INT)
-            w = snprintf(buf + at, len - at, "%s %s = %lld", i ? "," : "", name,
-                         (long long)sph2d_paramset_get_int(ps, i));
+            w = snprintf(buf + at, len - at, "%s%lld", sep, (long long)sph2d_paramset_get_int(ps, i));
         else
-            w = snprintf(buf + at, len - at, "%s %s = %s", i ? "," : "", name,
-                         num(b, sph2d_paramset_get_double(ps, i)));
+            w = snprintf(buf + at, len - at, "%s%s", sep, num(b, sph2d_paramset_get_double(ps, i)));
     }
     if (w >= 0 && (at += (size_t)w) < len)
-        snprintf(buf + at, len - at, ")");
+        snprintf(buf + at, len - at, " (%s)", s->eos_d->info.id);
+}
+
+static const char *eos_of(const sph2d_sim *s, char *buf, size_t len)
+{
+    sph2d_eos_describe(s, buf, len);
+    return buf;
 }
 
 int sph2d_params_plausible(const sph2d_sim *s, const char *src, sph2d_error *err)
 {
     const sph2d_params *p = &s->prm;
     const double c0 = s->c0, rho0 = s->rho0, dx = p->dx, h = p->h;
-    char eos[1024], b1[40], b2[40], b3[40], b4[40], b5[40];
+    char eos[1024], b1[40], b2[40], b3[40], b4[40], b5[40], b6[40], b7[40];
     if (!(isfinite(c0) && c0 > 0.0 && isfinite(rho0) && rho0 > 0.0)) {
         sph2d_eos_describe(s, eos, sizeof eos);
         return sph2d_error_set(err, SPH2D_ERR_INPUT,
@@ -55,9 +67,9 @@ int sph2d_params_plausible(const sph2d_sim *s, const char *src, sph2d_error *err
     }
     if (!(h >= SPH2D_H_OVER_DX_MIN * dx && h <= SPH2D_H_OVER_DX_MAX * dx))
         return sph2d_error_set(err, SPH2D_ERR_INPUT,
-                               "%s: /parameters/h = %s m is %g dx (dx = %s m): the smoothing length "
+                               "%s: /parameters/h, dx = %s, %s m: h is %g dx; the smoothing length "
                                "must be %g to %g particle spacings",
-                               src, num(b1, h), h / dx, num(b2, dx), SPH2D_H_OVER_DX_MIN,
+                               src, num(b1, h), num(b2, dx), h / dx, SPH2D_H_OVER_DX_MIN,
                                SPH2D_H_OVER_DX_MAX);
     /* h against the domain: a kernel wider than the domain smooths nothing, and the
      * neighbour grid (cells about h wide) of a domain of more than SPH2D_DOMAIN_H2_MAX h^2
@@ -65,11 +77,13 @@ int sph2d_params_plausible(const sph2d_sim *s, const char *src, sph2d_error *err
     const double wx = p->domain_xmax - p->domain_xmin, wy = p->domain_ymax - p->domain_ymin;
     if (!(h <= (wx > wy ? wx : wy) && (wx / h) * (wy / h) <= SPH2D_DOMAIN_H2_MAX))
         return sph2d_error_set(err, SPH2D_ERR_INPUT,
-                               "%s: /parameters/h = %s m (dx = %s m) against the domain of %s x "
-                               "%s m: h must be at most its larger side and the domain at most "
+                               "%s: /parameters/h = %s m against the domain /parameters/domain_xmin, "
+                               "domain_xmax, domain_ymin, domain_ymax = %s, %s, %s, %s m (%s x "
+                               "%s m): h must be at most its larger side and the domain at most "
                                "%g h^2",
-                               src, num(b1, h), num(b2, dx), num(b3, wx), num(b4, wy),
-                               SPH2D_DOMAIN_H2_MAX);
+                               src, num(b1, h), num(b2, p->domain_xmin), num(b3, p->domain_xmax),
+                               num(b4, p->domain_ymin), num(b5, p->domain_ymax), num(b6, wx),
+                               num(b7, wy), SPH2D_DOMAIN_H2_MAX);
     /* the time step: the variable one is about the acoustic step at rest, cfl h / c0 (it
      * is cfl h / (c + |v| + mu), smaller once anything moves); either must finish the run
      * within SPH2D_STEP_BUDGET steps */
@@ -142,10 +156,10 @@ static int bodies_plausible(const sph2d_sim *s, const char *src, sph2d_error *er
                                    src, k, name, k, num(b1, b->vx), num(b2, b->vy),
                                    num(b3, b->omega), b->reach, v, c0);
         return sph2d_error_set(err, SPH2D_ERR_INPUT,
-                               "%s: /bodies/%zu (%s): vx = %s, vy = %s, omega = %s: its particles "
+                               "%s: /bodies/%zu/vx, vy, omega = %s, %s, %s (%s): its particles "
                                "(up to %g m from G) would start at %g m/s, not below the sound "
                                "speed c0 = %g m/s",
-                               src, k, name, num(b1, b->vx), num(b2, b->vy), num(b3, b->omega),
+                               src, k, num(b1, b->vx), num(b2, b->vy), num(b3, b->omega), name,
                                b->reach, v, c0);
     }
     return SPH2D_OK;
@@ -209,12 +223,16 @@ int sph2d_start_plausible(const sph2d_sim *s, const char *src, sph2d_error *err)
                                    "of rho0",
                                    src, i, num(b1, pa->rho[i]), rho0, eos, pa->c[i], c0);
         }
-        if (!(pa->mass[i] >= SPH2D_MASS_FACTOR_MIN * m0 && pa->mass[i] <= SPH2D_MASS_FACTOR_MAX * m0))
+        if (!(pa->mass[i] >= SPH2D_MASS_FACTOR_MIN * m0 && pa->mass[i] <= SPH2D_MASS_FACTOR_MAX * m0)) {
+            char eos[1024];
             return sph2d_error_set(err, SPH2D_ERR_INPUT,
                                    "%s: /particles/mass[%zu] = %g kg/m: not within %g to %g times "
-                                   "rho0 dx^2 = %g kg/m (a particle stands for about dx^2 of its "
+                                   "rho0 dx^2 = %g kg/m, with rho0 = %g kg/m3 of %s and "
+                                   "/parameters/dx = %g m (a particle stands for about dx^2 of its "
                                    "phase)",
-                                   src, i, pa->mass[i], SPH2D_MASS_FACTOR_MIN, SPH2D_MASS_FACTOR_MAX, m0);
+                                   src, i, pa->mass[i], SPH2D_MASS_FACTOR_MIN, SPH2D_MASS_FACTOR_MAX, m0,
+                                   rho0, eos_of(s, eos, sizeof eos), dx);
+        }
     }
     return SPH2D_OK;
 }

@@ -245,9 +245,11 @@ int sph2d_sim_create(const sph2d_case *c, sph2d_registry *r, sph2d_sim **out, sp
                          s->prm.domain_ymax, s->kt.support, n);
     if (rc != SPH2D_OK) {
         rc = sph2d_error_set(err, rc,
-                             "%s: /parameters/h = %.17g m: the domain holds too many cells of "
-                             "side %g m (half the kernel support)",
-                             src, s->prm.h, s->kt.support / SPH2D_GRID_REACH);
+                             "%s: /parameters/h = %.17g m: the domain /parameters/domain_xmin, "
+                             "domain_xmax, domain_ymin, domain_ymax = %.17g, %.17g, %.17g, %.17g m "
+                             "holds too many cells of side %g m (half the kernel support)",
+                             src, s->prm.h, s->prm.domain_xmin, s->prm.domain_xmax,
+                             s->prm.domain_ymin, s->prm.domain_ymax, s->kt.support / SPH2D_GRID_REACH);
         goto fail;
     }
     if (ensure_buffers(s) != SPH2D_OK || copy_probes(&s->probes, &c->probes) != SPH2D_OK) {
