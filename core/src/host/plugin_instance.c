@@ -148,13 +148,33 @@ void sph2d_instance_free(sph2d_instance *in)
     free(in);
 }
 
+/* Loads a case's `file` (where: "case.h5: /plugins/kernel"); a refusal names the case file,
+ * the field and the value it holds: "case.h5: /plugins/kernel/file = 'k.so': <reason>", with
+ * the file it resolved to when that differs. */
+static int load_choice_file(sph2d_registry *r, const char *file, const char *where, sph2d_error *err)
+{
+    size_t before = sph2d_registry_refused_count(r);
+    sph2d_error mine = {0};
+    int rc = sph2d_registry_load_file(r, file, &mine);
+    if (rc == SPH2D_OK)
+        return SPH2D_OK;
+    const char *resolved = NULL, *why = NULL;
+    if (sph2d_registry_refused_count(r) > before) /* the last refusal is this file's */
+        why = sph2d_registry_refused(r, sph2d_registry_refused_count(r) - 1, &resolved);
+    if (why == NULL || rc != SPH2D_ERR_PLUGIN)
+        return sph2d_error_set(err, rc, "%s/file = '%s': %s", where, file, mine.message);
+    int same = strcmp(resolved, file) == 0;
+    return sph2d_error_set(err, rc, "%s/file = '%s'%s%s%s: %s", where, file, same ? "" : " (",
+                           same ? "" : resolved, same ? "" : ")", why);
+}
+
 int sph2d_instance_create(sph2d_registry *r, int kind, const sph2d_plugin_choice *choice,
                           const char *where, sph2d_instance **out, sph2d_error *err)
 {
     *out = NULL;
     const char *kname = sph2d_kind_name(kind);
     if (choice->file != NULL && choice->file[0] != '\0') {
-        int rc = sph2d_registry_load_file(r, choice->file, err);
+        int rc = load_choice_file(r, choice->file, where, err);
         if (rc != SPH2D_OK)
             return rc;
     }
@@ -175,9 +195,14 @@ int sph2d_instance_create(sph2d_registry *r, int kind, const sph2d_plugin_choice
         if (sph2d_registry_incomplete(r))
             return sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: %s plugin '%s' not found: the "
                                    "plugin search ran out of memory", where, kname, choice->id);
+        /* a plugin the user expected may be in an object the loader refused */
+        size_t nref = sph2d_registry_refused_count(r);
+        char refused[64] = "";
+        if (nref > 0)
+            snprintf(refused, sizeof refused, "; %zu object%s refused", nref, nref == 1 ? "" : "s");
         return sph2d_error_set(err, SPH2D_ERR_INPUT,
-                               "%s: unknown %s plugin '%s' (found: %s; see `sph2d plugins`)", where,
-                               kname, choice->id, len ? known : "none");
+                               "%s: unknown %s plugin '%s' (found: %s%s; see `sph2d plugins`)", where,
+                               kname, choice->id, len ? known : "none", refused);
     }
     char pwhere[600];
     snprintf(pwhere, sizeof pwhere, "%s (%s '%s')", where, kname, info->id);

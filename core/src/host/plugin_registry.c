@@ -2,6 +2,7 @@
 #define _GNU_SOURCE /* dladdr */
 #include <dirent.h>
 #include <dlfcn.h>
+#include <errno.h>
 #include <limits.h>
 #include <math.h>
 #include <stdio.h>
@@ -9,6 +10,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "plugin_file.h"
 #include "sph2d/sph2d.h"
 
 
@@ -20,6 +22,7 @@ typedef struct loaded {
 typedef struct object {
     char *path;   /* canonical path */
     void *handle; /* dlopen handle, NULL when refused */
+    int fd;       /* the checked descriptor it was loaded from, while loaded (plugin_file.c) */
 } object;
 
 typedef struct refusal {
@@ -61,8 +64,10 @@ void sph2d_registry_free(sph2d_registry *r)
     if (r == NULL)
         return;
     for (size_t k = 0; k < r->n_obj; k++) {
-        if (r->obj[k].handle)
+        if (r->obj[k].handle) {
             dlclose(r->obj[k].handle);
+            close(r->obj[k].fd);
+        }
         free(r->obj[k].path);
     }
     for (size_t k = 0; k < r->n_ref; k++) {
@@ -295,8 +300,12 @@ static int check_descriptor(const sph2d_registry *r, const sph2d_plugin_info *p,
 int sph2d_registry_load_file(sph2d_registry *r, const char *path, sph2d_error *err)
 {
     char canon[PATH_MAX];
-    if (realpath(path, canon) == NULL)
-        return refuse(r, path, err, "no such file");
+    if (realpath(path, canon) == NULL) {
+        char why[300] = "no such file";
+        if (errno != ENOENT)
+            snprintf(why, sizeof why, "no such file (%s)", strerror(errno));
+        return refuse(r, path, err, why);
+    }
     for (size_t k = 0; k < r->n_obj; k++)
         if (strcmp(r->obj[k].path, canon) == 0)
             return SPH2D_OK; /* already loaded (e.g. named explicitly and found on the path) */
@@ -306,25 +315,25 @@ int sph2d_registry_load_file(sph2d_registry *r, const char *path, sph2d_error *e
         return sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory", canon);
     }
 
-    dlerror();
-    void *hd = dlopen(canon, RTLD_NOW | RTLD_LOCAL);
+    char why[1024] = "";
+    int fd = sph2d_plugin_file_open(canon, why, sizeof why);
+    void *hd = fd < 0 ? NULL : sph2d_plugin_file_dlopen(canon, &fd, why, sizeof why);
     if (hd == NULL) {
+        if (fd >= 0)
+            close(fd);
         free(kept);
-        char why[1024];
-        const char *d = dlerror();
-        snprintf(why, sizeof why, "not a loadable shared object (%s)", d ? d : "dlopen failed");
         return refuse(r, canon, err, why);
     }
     void *sym = dlsym(hd, SPH2D_ENTRY_SYMBOL);
     if (sym == NULL) {
         dlclose(hd);
+        close(fd);
         free(kept);
         return refuse(r, canon, err, "no entry symbol " SPH2D_ENTRY_SYMBOL);
     }
     sph2d_plugin_entry_fn entry;
     memcpy(&entry, &sym, sizeof entry); /* object -> function pointer, as POSIX allows */
     const sph2d_plugin_list *list = entry(SPH2D_ABI_VERSION);
-    char why[1024] = "";
     if (list == NULL)
         snprintf(why, sizeof why, "its entry refused this host (ABI %u.%u)", SPH2D_ABI_MAJOR,
                  SPH2D_ABI_MINOR);
@@ -339,11 +348,13 @@ int sph2d_registry_load_file(sph2d_registry *r, const char *path, sph2d_error *e
         snprintf(why, sizeof why, "its plugin list is empty");
     if (why[0]) {
         dlclose(hd);
+        close(fd);
         free(kept);
         return refuse(r, canon, err, why);
     }
     if (grow((void **)&r->obj, &r->cap_obj, r->n_obj, sizeof *r->obj) != 0) {
         dlclose(hd);
+        close(fd);
         free(kept);
         r->nomem = 1;
         return sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory", canon);
@@ -351,6 +362,7 @@ int sph2d_registry_load_file(sph2d_registry *r, const char *path, sph2d_error *e
     size_t oi = r->n_obj;
     r->obj[oi].path = kept;
     r->obj[oi].handle = hd;
+    r->obj[oi].fd = fd;
     r->n_obj++;
 
     int rc = SPH2D_OK;
@@ -372,6 +384,7 @@ int sph2d_registry_load_file(sph2d_registry *r, const char *path, sph2d_error *e
     }
     if (accepted == 0) { /* nothing of it is used: unload it, keep the path as loaded */
         dlclose(hd);
+        close(fd);
         r->obj[oi].handle = NULL;
     }
     return rc;
