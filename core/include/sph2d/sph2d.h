@@ -449,7 +449,9 @@ int sph2d_sim_provenance_sized(const sph2d_sim *s, sph2d_provenance *prov, size_
 #define sph2d_sim_provenance(s, prov, err) sph2d_sim_provenance_sized((s), (prov), sizeof(sph2d_provenance), (err))
 /* The build of the pair loop a simulation created now runs: "x86-64-v3" or "baseline"
  * (results agree between builds to rounding, and are bitwise reproducible within one;
- * SPH2D_PAIR_LOOP=base in the environment selects the baseline). */
+ * SPH2D_PAIR_LOOP=base in the environment selects the baseline; sph2d_sim_create refuses
+ * another non-empty value with SPH2D_ERR_INPUT, and this function then names the automatic
+ * choice). */
 const char *sph2d_pair_loop_build(void);
 
 /* Called at each sample of sph2d_run: time, end time, steps, the last dt. */

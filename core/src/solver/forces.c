@@ -126,23 +126,33 @@ int sph2d_eos_walls(sph2d_sim *s, int from_pressure, const char *wall, sph2d_err
 
 /* (An x86-64-v4 build, AVX-512 with 8-wide compress stores in the scan, was measured slower
  * here: 2.33e6 against 2.70e6 particle-steps/s at 1 thread, best of 3 alternating runs.) */
-sph2d_pair_loop_fn sph2d_pair_loop_select(void)
+int sph2d_pair_loop_select(sph2d_pair_loop_fn *out, sph2d_error *err)
 {
     const char *want = getenv("SPH2D_PAIR_LOOP");
-    if (want && strcmp(want, "base") == 0)
-        return sph2d_pair_loop_base;
+    if (want && strcmp(want, "base") == 0) {
+        *out = sph2d_pair_loop_base;
+        return SPH2D_OK;
+    }
+    *out = sph2d_pair_loop_base;
 #ifdef SPH2D_PAIR_LOOP_V3
     __builtin_cpu_init();
     if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
         __builtin_cpu_supports("bmi2"))
-        return sph2d_pair_loop_v3;
+        *out = sph2d_pair_loop_v3;
 #endif
-    return sph2d_pair_loop_base;
+    /* a misspelt value would otherwise run another build than the one asked for, unsaid */
+    if (want && *want != '\0')
+        return sph2d_error_set(err, SPH2D_ERR_INPUT, "SPH2D_PAIR_LOOP in the environment takes "
+                               "'base' (the baseline build of the pair loop), or nothing (the "
+                               "widest build this CPU runs); it is '%s'", want);
+    return SPH2D_OK;
 }
 
 const char *sph2d_pair_loop_build(void)
 {
-    return sph2d_pair_loop_select() == sph2d_pair_loop_base ? "baseline" : "x86-64-v3";
+    sph2d_pair_loop_fn f;
+    sph2d_pair_loop_select(&f, NULL);
+    return f == sph2d_pair_loop_base ? "baseline" : "x86-64-v3";
 }
 
 /* Particles per work item of the pair loop: small enough that the two halves of a tank

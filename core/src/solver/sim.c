@@ -170,6 +170,9 @@ int sph2d_sim_create(const sph2d_case *c, sph2d_registry *r, sph2d_sim **out, sp
     if (s == NULL)
         return sph2d_error_set(err, SPH2D_ERR_NOMEM, "out of memory");
     s->prm = c->params;
+    /* first: an environment the run cannot honour is refused before any plugin's create() */
+    if ((rc = sph2d_pair_loop_select(&s->pair_loop, err)) != SPH2D_OK)
+        goto fail;
     if ((rc = create_instances(s, c, r, err)) != SPH2D_OK)
         goto fail;
     if ((rc = sph2d_kernel_table_build(&s->kt, s->kernel, s->prm.h, err)) != SPH2D_OK)
@@ -210,7 +213,6 @@ int sph2d_sim_create(const sph2d_case *c, sph2d_registry *r, sph2d_sim **out, sp
         s->grx = malloc(n * sizeof(double));
         s->gry = malloc(n * sizeof(double));
     }
-    s->pair_loop = sph2d_pair_loop_select();
     if (sph2d_particles_alloc(&s->pa, n) != SPH2D_OK || !s->scratch || !s->pr || !s->vol || !s->ks ||
         (antuono && (!s->grx || !s->gry))) {
         rc = sph2d_error_set(err, SPH2D_ERR_NOMEM, "out of memory for %zu particles", n);

@@ -185,9 +185,10 @@ typedef struct sph2d_force_max sph2d_force_max;
 typedef int (*sph2d_pair_loop_fn)(struct sph2d_sim *s, int32_t i0, int32_t i1,
                                   sph2d_block_buf *buf, const sph2d_force_consts *K,
                                   sph2d_force_max *mx);
-/* The build a new simulation runs: x86-64-v3 when the CPU has it, unless the environment
- * variable SPH2D_PAIR_LOOP is "base" (A/B runs, tests). */
-sph2d_pair_loop_fn sph2d_pair_loop_select(void);
+/* The build a new simulation runs, into *out: x86-64-v3 when the CPU has it, unless the
+ * environment variable SPH2D_PAIR_LOOP is "base" (A/B runs, tests).  Another non-empty value
+ * is SPH2D_ERR_INPUT (*out then the automatic choice). */
+int sph2d_pair_loop_select(sph2d_pair_loop_fn *out, sph2d_error *err);
 void sph2d_block_buf_free(sph2d_block_buf *b);
 
 struct sph2d_sim {
