@@ -1,6 +1,7 @@
 /* The sph2d command line: run a case, list plugins, summarise a case or output file. */
 #include <errno.h>
 #include <getopt.h>
+#include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -344,7 +345,9 @@ static int cmd_info(int argc, char **argv)
 
 /* The conversion reads a file without checksums, which HDF5 may crash or loop on when it is
  * damaged: it runs in a child process, so that sph2d can say so (exit 2) and remove what the
- * child left of NEW.h5.  SPH2D_CONVERT_TIMEOUT (seconds, default 600) bounds it. */
+ * child left of NEW.h5.  SPH2D_CONVERT_TIMEOUT (seconds, default 600) bounds it; a value
+ * that is not a number > 0 is refused (exit 2), not replaced by the default: "5s" or "0"
+ * meant a limit, and running 600 s instead would be another run than the one asked for. */
 static int cmd_convert(int argc, char **argv)
 {
     for (int k = 1; k < argc; k++) {
@@ -358,7 +361,16 @@ static int cmd_convert(int argc, char **argv)
     if (argc != 3)
         return usage_error(USAGE_CONVERT, "%s", "convert needs OLD.h5 and NEW.h5");
     const char *tv = getenv("SPH2D_CONVERT_TIMEOUT");
-    double limit = tv && atof(tv) > 0 ? atof(tv) : 600.0;
+    double limit = 600.0;
+    if (tv != NULL && *tv != '\0') {
+        char *end = NULL;
+        limit = strtod(tv, &end);
+        if (end == tv || *end != '\0' || !isfinite(limit) || !(limit > 0.0)) {
+            fprintf(stderr, "sph2d: SPH2D_CONVERT_TIMEOUT in the environment takes a number of "
+                            "seconds > 0 (600 when unset or empty); it is '%s'\n", tv);
+            return 2;
+        }
+    }
     fflush(NULL);
     pid_t pid = fork();
     if (pid < 0) {
@@ -399,12 +411,30 @@ static int cmd_convert(int argc, char **argv)
 
 static int dispatch(int argc, char **argv);
 
+/* Whether every level of the library's messages is printed (SPH2D_VERBOSE=1). */
+static int g_verbose = 0;
+
+/* SPH2D_VERBOSE: "1" every level, "0" or unset or empty warnings and errors.  Any other value
+ * is refused (exit 2) rather than read as one of those: "yes" or "2" says the user wanted
+ * something, and which one is not ours to guess.  0 when it is accepted. */
+static int read_verbose(void)
+{
+    const char *v = getenv("SPH2D_VERBOSE");
+    if (v == NULL || *v == '\0' || strcmp(v, "0") == 0 || strcmp(v, "1") == 0) {
+        g_verbose = v != NULL && strcmp(v, "1") == 0;
+        return 0;
+    }
+    fprintf(stderr, "sph2d: SPH2D_VERBOSE in the environment takes 1 (every message of the "
+                    "plugins) or 0 (warnings and errors; also when unset or empty); it is '%s'\n", v);
+    return 2;
+}
+
 /* The library's messages (the plugins' logs): warnings and errors on stderr, every level
- * with SPH2D_VERBOSE set. */
+ * with SPH2D_VERBOSE=1. */
 static void print_log(void *user, int level, const char *source, const char *message)
 {
     (void)user;
-    if (level < SPH2D_LOG_WARN && getenv("SPH2D_VERBOSE") == NULL)
+    if (level < SPH2D_LOG_WARN && !g_verbose)
         return;
     static const char *const names[] = {"debug", "info", "warning", "error"};
     fprintf(stderr, "sph2d: %s: %s: %s\n", source, (level >= 0 && level <= 3) ? names[level] : "log",
@@ -414,7 +444,9 @@ static void print_log(void *user, int level, const char *source, const char *mes
 int main(int argc, char **argv)
 {
     sph2d_set_log_handler(print_log, NULL);
-    int code = dispatch(argc, argv);
+    int code = read_verbose();
+    if (code == 0)
+        code = dispatch(argc, argv);
     if (code == 1 || code == 2) {
         /* After HDF5 refused a damaged file, or a write failed (a full disk), its library may
          * not shut down cleanly: HDF5 1.10 leaks internal references on some of those error

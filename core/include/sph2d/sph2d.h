@@ -69,7 +69,7 @@ const char *sph2d_status_name(int status);
  * "<kind> <id>", e.g. "eos tait") at their level (SPH2D_LOG_DEBUG .. SPH2D_LOG_ERROR).  The
  * library never writes to stdout or stderr itself: without a handler the messages are
  * dropped.  Process-wide; set it before making simulations (sph2d's CLI prints warnings and
- * errors on stderr, and every level with SPH2D_VERBOSE set).  The handler may be called from
+ * errors on stderr, and every level with SPH2D_VERBOSE=1).  The handler may be called from
  * several threads at once. */
 typedef void (*sph2d_log_fn)(void *user, int level, const char *source, const char *message);
 void sph2d_set_log_handler(sph2d_log_fn fn, void *user);
