@@ -85,6 +85,18 @@ static void print_version(void)
            SPH2D_ABI_MINOR, SPH2D_CASE_FORMAT_VERSION);
 }
 
+/* The plugin folders of --plugin-path and $SPH2D_PLUGIN_PATH, checked before anything is
+ * loaded: one that cannot be read is bad input (exit 2), not a folder silently skipped. */
+static int plugin_folders_ok(const char *ppath)
+{
+    sph2d_error err = {0};
+    if (sph2d_plugin_folders_check("--plugin-path", ppath, &err) == SPH2D_OK &&
+        sph2d_plugin_folders_check("SPH2D_PLUGIN_PATH", getenv("SPH2D_PLUGIN_PATH"), &err) == SPH2D_OK)
+        return 1;
+    fprintf(stderr, "sph2d: %s\n", err.message);
+    return 0;
+}
+
 /* ------------------------------------------------------------------ run */
 
 typedef struct progress {
@@ -182,6 +194,10 @@ static int cmd_run(int argc, char **argv)
         sph2d_case_free(&cs);
         return 2;
     }
+    if (!plugin_folders_ok(ppath)) {
+        sph2d_case_free(&cs);
+        return 2;
+    }
     sph2d_registry *reg = sph2d_registry_create();
     if (reg == NULL) {
         fprintf(stderr, "sph2d: out of memory\n");
@@ -265,6 +281,8 @@ static int cmd_plugins(int argc, char **argv)
     }
     if (optind != argc)
         return usage_error(USAGE_PLUGINS, "unexpected argument '%s'", argv[optind]);
+    if (!plugin_folders_ok(ppath))
+        return 2;
     sph2d_registry *reg = sph2d_registry_create();
     if (reg == NULL)
         return 1;

@@ -331,8 +331,14 @@ static void test_search_path_env(void **st)
     snprintf(both, sizeof both, "/nonexistent:%s", tu_path("tests/plugins"));
     setenv("SPH2D_PLUGIN_PATH", both, 1);
     sph2d_registry *r = sph2d_registry_create();
-    sph2d_registry_load_search_path(r, tu_path("plugins"));
+    /* a folder that is not there is said, not skipped; the others still load */
+    assert_int_equal(sph2d_registry_load_search_path(r, tu_path("plugins")), SPH2D_ERR_INPUT);
     unsetenv("SPH2D_PLUGIN_PATH");
+    const char *label = NULL;
+    const char *why = sph2d_registry_refused(r, 0, &label);
+    assert_string_equal(label, "SPH2D_PLUGIN_PATH");
+    assert_non_null(strstr(why, "'/nonexistent' is not a folder sph2d can read"));
+    assert_non_null(strstr(why, both)); /* the value, in full */
     /* extra dirs first: the stock wendland wins, the fixture copy is the duplicate */
     const char *file = NULL;
     assert_non_null(sph2d_registry_find(r, SPH2D_KIND_KERNEL, "wendland", &file));

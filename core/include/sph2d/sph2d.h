@@ -298,14 +298,23 @@ typedef struct sph2d_registry sph2d_registry;
 sph2d_registry *sph2d_registry_create(void);
 void sph2d_registry_free(sph2d_registry *r);
 /* Loads every plugin of one shared object.  A refusal is recorded (see _refused) and
- * returned as SPH2D_ERR_PLUGIN with the reason in err. */
+ * returned as SPH2D_ERR_PLUGIN with the reason in err.  The file is checked before the
+ * dynamic loader sees it: only a regular file is opened (without blocking: a FIFO never
+ * waits for a writer), and its ELF headers must describe this build's kind of shared object
+ * lying inside the file (one cut short would be mapped past its end: SIGBUS). */
 int sph2d_registry_load_file(sph2d_registry *r, const char *path, sph2d_error *err);
 /* Loads every *.so of a folder (refusals recorded, not returned); a missing folder is
  * skipped.  Returns 0. */
 int sph2d_registry_load_dir(sph2d_registry *r, const char *dir);
 /* The standard search: each folder of `extra` (colon-separated, may be NULL), then of
- * $SPH2D_PLUGIN_PATH, then the plugin folder of the build or install tree. */
+ * $SPH2D_PLUGIN_PATH, then the plugin folder of the build or install tree.  Returns 0, or
+ * SPH2D_ERR_INPUT when a folder of `extra` or $SPH2D_PLUGIN_PATH cannot be read (recorded as
+ * a refusal under "the extra plugin folders" or "SPH2D_PLUGIN_PATH"; the rest is loaded). */
 int sph2d_registry_load_search_path(sph2d_registry *r, const char *extra);
+/* Checks a colon-separated list of plugin folders (NULL and empty entries allowed): 0, or
+ * SPH2D_ERR_INPUT naming `label` (e.g. "SPH2D_PLUGIN_PATH"), the list and the first entry
+ * that is not a folder that can be read.  To refuse a search before loading anything. */
+int sph2d_plugin_folders_check(const char *label, const char *folders, sph2d_error *err);
 size_t sph2d_registry_count(const sph2d_registry *r);
 /* 1 when a load ran out of memory, so that a plugin may be missing from the registry. */
 int sph2d_registry_incomplete(const sph2d_registry *r);

@@ -466,10 +466,50 @@ static void load_beside(sph2d_registry *r, const char *file, const char *rel1, c
     sph2d_registry_load_dir(r, dir);
 }
 
+int sph2d_plugin_folders_check(const char *label, const char *folders, sph2d_error *err)
+{
+    for (const char *a = folders; a != NULL && *a != '\0';) {
+        const char *b = strchr(a, ':');
+        size_t n = b ? (size_t)(b - a) : strlen(a);
+        char dir[PATH_MAX];
+        if (n > 0 && n < sizeof dir) {
+            memcpy(dir, a, n);
+            dir[n] = '\0';
+            DIR *d = opendir(dir);
+            if (d == NULL)
+                return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: '%s' is not a folder sph2d can "
+                                       "read (%s); it takes folders separated by ':' (%s = '%s')",
+                                       label, dir, strerror(errno), label, folders);
+            closedir(d);
+        } else if (n > 0) {
+            return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: a folder name of %zu characters, "
+                                   "longer than a path can be (%s = '%s')", label, n, label, folders);
+        }
+        a = b ? b + 1 : a + n;
+    }
+    return SPH2D_OK;
+}
+
+/* Checks one list of the search (see sph2d_plugin_folders_check); a folder that cannot be
+ * read is recorded as a refusal, so that the registry says why a plugin is missing. */
+static int check_path_list(sph2d_registry *r, const char *label, const char *folders)
+{
+    sph2d_error e = {0};
+    if (sph2d_plugin_folders_check(label, folders, &e) == SPH2D_OK)
+        return SPH2D_OK;
+    sph2d_error ignored = {0};
+    refuse(r, label, &ignored, e.message);
+    return e.code;
+}
+
 int sph2d_registry_load_search_path(sph2d_registry *r, const char *extra)
 {
+    const char *env = getenv("SPH2D_PLUGIN_PATH");
+    int rc = check_path_list(r, "the extra plugin folders", extra);
+    if (check_path_list(r, "SPH2D_PLUGIN_PATH", env) != SPH2D_OK)
+        rc = SPH2D_ERR_INPUT;
     load_path_list(r, extra);
-    load_path_list(r, getenv("SPH2D_PLUGIN_PATH"));
+    load_path_list(r, env);
     /* The folder beside the running program: build/bin -> build/plugins, and
      * PREFIX/bin -> PREFIX/lib/sph2d/plugins. */
     char exe[PATH_MAX];
@@ -483,7 +523,7 @@ int sph2d_registry_load_search_path(sph2d_registry *r, const char *extra)
     Dl_info self;
     if (dladdr((void *)&sph2d_registry_load_search_path, &self) != 0 && self.dli_fname != NULL)
         load_beside(r, self.dli_fname, "sph2d/plugins", "../plugins");
-    return SPH2D_OK;
+    return rc;
 }
 
 size_t sph2d_registry_count(const sph2d_registry *r) { return r->n_pl; }
