@@ -230,7 +230,9 @@ static int cmd_run(int argc, char **argv)
     if (!quiet && pr.tty)
         fprintf(stderr, "\n");
     int code = sph2d_exit_code(rc);
-    if (rc == SPH2D_ERR_INTERRUPTED)
+    /* A signal caught before the stepping began (while the case's plugins load, say) may end
+     * the set-up with another failure, an interrupted system call: the signal is the cause */
+    if (rc == SPH2D_ERR_INTERRUPTED || (rc != SPH2D_OK && g_signal != 0))
         code = g_signal == SIGTERM ? 143 : 130;
     if (rc != SPH2D_OK)
         fprintf(stderr, "sph2d: %s: %s\n", sph2d_status_name(rc), err.message);

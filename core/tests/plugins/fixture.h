@@ -1,4 +1,5 @@
 /* A plugin object built wrong on purpose, shaped by macros set before inclusion (ABI tests). */
+#include <signal.h>
 #include <stdlib.h>
 
 #include "sph2d/plugin.h"
@@ -42,7 +43,26 @@
 
 static int fx_create(const sph2d_host *host, void **state)
 {
-#ifdef FX_FAIL_CREATE
+#ifdef FX_WAIT_CREATE
+    /* waits for SIGINT or SIGTERM as a load stuck on a slow file system would, then fails as
+     * an interrupted call does; the signals are blocked from before the message that says so
+     * until sigsuspend, so one sent on that message is never missed (the host is single-
+     * threaded while it creates its plugins) */
+    sigset_t both, before;
+    sigemptyset(&both);
+    sigaddset(&both, SIGINT);
+    sigaddset(&both, SIGTERM);
+    sigprocmask(SIG_BLOCK, &both, &before);
+    host->log(host->ctx, SPH2D_LOG_WARN, "create() waits for a signal");
+    sigset_t wait = before;
+    sigdelset(&wait, SIGINT);
+    sigdelset(&wait, SIGTERM);
+    sigsuspend(&wait);
+    sigprocmask(SIG_SETMASK, &before, NULL);
+    host->error(host->ctx, SPH2D_ERR_INTERNAL, "create() was interrupted");
+    (void)state;
+    return SPH2D_ERR_INTERNAL;
+#elif defined(FX_FAIL_CREATE)
     host->error(host->ctx, SPH2D_ERR_PARAM, "deliberate failure in create()");
     (void)state;
     return SPH2D_ERR_PARAM;
