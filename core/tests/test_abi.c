@@ -1,5 +1,7 @@
 /* Tests of the plugin loader: the stock plugins load, objects built wrong are refused. */
+#define _GNU_SOURCE /* dladdr */
 #include <math.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "testutil.h"
@@ -324,6 +326,159 @@ static void test_parameter_checks(void **st)
     sph2d_registry_free(r);
 }
 
+/* A copy of the stock wendland kernel cut to its first n bytes, as <dir>/<name>. */
+static void cut_copy(const char *dir, const char *name, long n)
+{
+    char src[4096], dst[4096];
+    snprintf(src, sizeof src, "%s", tu_path("plugins/kernel-wendland.so"));
+    snprintf(dst, sizeof dst, "%s/%s", dir, name);
+    FILE *in = fopen(src, "rb"), *out = fopen(dst, "wb");
+    assert_non_null(in);
+    assert_non_null(out);
+    for (long k = 0; k < n; k++) {
+        int ch = fgetc(in);
+        assert_true(ch != EOF);
+        fputc(ch, out);
+    }
+    fclose(in);
+    assert_int_equal(fclose(out), 0);
+}
+
+static long file_size(const char *path)
+{
+    struct stat st;
+    assert_int_equal(stat(path, &st), 0);
+    return (long)st.st_size;
+}
+
+/* A fresh, empty folder <build>/tests/tmp/<tag>. */
+static const char *fresh_dir(const char *tag)
+{
+    static char dir[4096];
+    snprintf(dir, sizeof dir, "%s", tu_tmpfile(tag));
+    char cmd[8300];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s' && mkdir -p '%s'", dir, dir);
+    assert_int_equal(system(cmd), 0);
+    return dir;
+}
+
+/* A shared object cut short maps segments past the end of its file, and the first touch of
+ * one was SIGBUS: eight cuts, from inside the ELF header to one byte short, are each refused
+ * with their reason, from a folder and through SPH2D_PLUGIN_PATH. */
+static void test_truncated_objects_refused(void **st)
+{
+    (void)st;
+    long size = file_size(tu_path("plugins/kernel-wendland.so"));
+    const long cuts[] = {10, 64, 600, 1000, 2500, size / 4, size / 2, size - 1};
+    const size_t n_cuts = sizeof cuts / sizeof cuts[0];
+    const char *dir = fresh_dir("cut_plugins");
+    for (size_t k = 0; k < n_cuts; k++) {
+        char name[64];
+        snprintf(name, sizeof name, "cut_%06ld.so", cuts[k]);
+        cut_copy(dir, name, cuts[k]);
+    }
+    for (int via_env = 0; via_env < 2; via_env++) {
+        sph2d_registry *r = sph2d_registry_create();
+        if (via_env) {
+            setenv("SPH2D_PLUGIN_PATH", dir, 1);
+            assert_int_equal(sph2d_registry_load_search_path(r, NULL), SPH2D_OK);
+            unsetenv("SPH2D_PLUGIN_PATH");
+        } else {
+            sph2d_registry_load_dir(r, dir);
+        }
+        size_t found = 0;
+        for (size_t j = 0; j < sph2d_registry_refused_count(r); j++) {
+            const char *file = NULL, *why = sph2d_registry_refused(r, j, &file);
+            if (strstr(file, "/cut_") == NULL)
+                continue;
+            found++;
+            if (strstr(why, "not a loadable shared object: ") == NULL ||
+                (strstr(why, "truncated: ") == NULL && strstr(why, "too short") == NULL))
+                fail_msg("%s refused as '%s'", file, why);
+        }
+        assert_int_equal(found, n_cuts);
+        sph2d_registry_free(r);
+    }
+    /* the reason says where the file ends and what it lacks */
+    sph2d_registry *r = sph2d_registry_create();
+    char path[4200];
+    snprintf(path, sizeof path, "%s/cut_001000.so", dir);
+    sph2d_error err = {0};
+    assert_int_equal(sph2d_registry_load_file(r, path, &err), SPH2D_ERR_PLUGIN);
+    assert_non_null(strstr(err.message, "(PT_LOAD) ends at byte"));
+    assert_non_null(strstr(err.message, "the file has 1000 bytes"));
+    sph2d_registry_free(r);
+}
+
+/* Only regular files are opened: a folder named like a plugin is refused with what it is. */
+static void test_directory_refused(void **st)
+{
+    (void)st;
+    const char *dir = fresh_dir("dir_plugin");
+    char sub[4200];
+    snprintf(sub, sizeof sub, "%s/y.so", dir);
+    assert_int_equal(mkdir(sub, 0755), 0);
+    sph2d_registry *r = sph2d_registry_create();
+    sph2d_registry_load_dir(r, dir);
+    assert_int_equal(sph2d_registry_refused_count(r), 1);
+    const char *file = NULL;
+    assert_string_equal(sph2d_registry_refused(r, 0, &file), "not a regular file (a directory)");
+    assert_non_null(strstr(file, "/y.so"));
+    sph2d_registry_free(r);
+}
+
+/* A case's /plugins/<kind>/file that is refused is named with the case file and field. */
+static void test_case_file_refusal_names_the_field(void **st)
+{
+    (void)st;
+    const char *dir = fresh_dir("case_file_plugin");
+    char sub[4200];
+    snprintf(sub, sizeof sub, "%s/y.so", dir);
+    assert_int_equal(mkdir(sub, 0755), 0);
+    sph2d_registry *r = stock();
+    sph2d_plugin_choice c = choice("wendland");
+    c.file = strdup(sub);
+    sph2d_instance *in = NULL;
+    sph2d_error err = {0};
+    int rc = sph2d_instance_create(r, SPH2D_KIND_KERNEL, &c, "case.h5: /plugins/kernel", &in, &err);
+    assert_int_equal(rc, SPH2D_ERR_PLUGIN);
+    char want[4400];
+    snprintf(want, sizeof want, "case.h5: /plugins/kernel/file = '%s': not a regular file (a directory)", sub);
+    assert_string_equal(err.message, want);
+    free(c.file);
+    sph2d_paramset_free(c.params);
+    sph2d_registry_free(r);
+}
+
+/* Objects are loaded through /proc/self/fd/N of the checked descriptor, and the dynamic
+ * loader returns an object already loaded under a name without opening anything: an object
+ * still loaded under an earlier registry's descriptor name (held by another reference) must
+ * not be taken for the next file given that descriptor number. */
+static void test_descriptor_names_not_reused(void **st)
+{
+    (void)st;
+    sph2d_registry *r = sph2d_registry_create();
+    sph2d_error err = {0};
+    assert_int_equal(sph2d_registry_load_file(r, tu_path("tests/plugins/good_box.so"), &err), 0);
+    void *held = dlopen(tu_path("tests/plugins/good_box.so"), RTLD_NOW | RTLD_NOLOAD);
+    assert_non_null(held); /* the same file: the loaded object, one reference more */
+    sph2d_registry_free(r); /* its descriptor closes, its number is free again */
+    r = sph2d_registry_create();
+    assert_int_equal(sph2d_registry_load_file(r, tu_path("plugins/kernel-cubic.so"), &err), 0);
+    assert_int_equal(sph2d_registry_count(r), 1);
+    const sph2d_plugin_info *cubic = sph2d_registry_find(r, SPH2D_KIND_KERNEL, "cubic", NULL);
+    assert_non_null(cubic);
+    assert_null(sph2d_registry_find(r, SPH2D_KIND_KERNEL, "box", NULL));
+    /* and it was still loaded through a descriptor of the checked file (another number), not
+     * by its path: the dynamic loader names an object by what dlopen was given */
+    Dl_info where;
+    assert_int_not_equal(dladdr(cubic, &where), 0);
+    if (access("/proc/self/fd", R_OK) == 0 && strncmp(where.dli_fname, "/proc/self/fd/", 14) != 0)
+        fail_msg("kernel-cubic.so loaded as '%s'", where.dli_fname);
+    sph2d_registry_free(r);
+    dlclose(held);
+}
+
 static void test_search_path_env(void **st)
 {
     (void)st;
@@ -363,6 +518,9 @@ int main(void)
         cmocka_unit_test(test_required_capabilities), cmocka_unit_test(test_parameter_specs),
         cmocka_unit_test(test_spec_default_mismatch), cmocka_unit_test(test_newer_minor_version),
         cmocka_unit_test(test_cpp_plugin),           cmocka_unit_test(test_log_handler),
+        cmocka_unit_test(test_truncated_objects_refused), cmocka_unit_test(test_directory_refused),
+        cmocka_unit_test(test_case_file_refusal_names_the_field),
+        cmocka_unit_test(test_descriptor_names_not_reused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
