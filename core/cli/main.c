@@ -2,6 +2,7 @@
 #include <errno.h>
 #include <getopt.h>
 #include <glob.h>
+#include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -84,6 +85,18 @@ static void print_version(void)
 {
     printf("sph2d %s (plugin ABI %u.%u, case format %d)\n", SPH2D_VERSION, SPH2D_ABI_MAJOR,
            SPH2D_ABI_MINOR, SPH2D_CASE_FORMAT_VERSION);
+}
+
+/* The plugin folders of --plugin-path and $SPH2D_PLUGIN_PATH, checked before anything is
+ * loaded: one that cannot be read is bad input (exit 2), not a folder silently skipped. */
+static int plugin_folders_ok(const char *ppath)
+{
+    sph2d_error err = {0};
+    if (sph2d_plugin_folders_check("--plugin-path", ppath, &err) == SPH2D_OK &&
+        sph2d_plugin_folders_check("SPH2D_PLUGIN_PATH", getenv("SPH2D_PLUGIN_PATH"), &err) == SPH2D_OK)
+        return 1;
+    fprintf(stderr, "sph2d: %s\n", err.message);
+    return 0;
 }
 
 /* ------------------------------------------------------------------ run */
@@ -183,6 +196,10 @@ static int cmd_run(int argc, char **argv)
         sph2d_case_free(&cs);
         return 2;
     }
+    if (!plugin_folders_ok(ppath)) {
+        sph2d_case_free(&cs);
+        return 2;
+    }
     sph2d_registry *reg = sph2d_registry_create();
     if (reg == NULL) {
         fprintf(stderr, "sph2d: out of memory\n");
@@ -215,7 +232,9 @@ static int cmd_run(int argc, char **argv)
     if (!quiet && pr.tty)
         fprintf(stderr, "\n");
     int code = sph2d_exit_code(rc);
-    if (rc == SPH2D_ERR_INTERRUPTED)
+    /* A signal caught before the stepping began (while the case's plugins load, say) may end
+     * the set-up with another failure, an interrupted system call: the signal is the cause */
+    if (rc == SPH2D_ERR_INTERRUPTED || (rc != SPH2D_OK && g_signal != 0))
         code = g_signal == SIGTERM ? 143 : 130;
     if (rc != SPH2D_OK)
         fprintf(stderr, "sph2d: %s: %s\n", sph2d_status_name(rc), err.message);
@@ -266,6 +285,8 @@ static int cmd_plugins(int argc, char **argv)
     }
     if (optind != argc)
         return usage_error(USAGE_PLUGINS, "unexpected argument '%s'", argv[optind]);
+    if (!plugin_folders_ok(ppath))
+        return 2;
     sph2d_registry *reg = sph2d_registry_create();
     if (reg == NULL)
         return 1;
@@ -381,7 +402,9 @@ static void remove_partials(const char *path, pid_t pid)
 
 /* The conversion reads a file without checksums, which HDF5 may crash or loop on when it is
  * damaged: it runs in a child process, so that sph2d can say so (exit 2) and remove what the
- * child left.  SPH2D_CONVERT_TIMEOUT (seconds, default 600) bounds it. */
+ * child left of NEW.h5.  SPH2D_CONVERT_TIMEOUT (seconds, default 600) bounds it; a value
+ * that is not a number > 0 is refused (exit 2), not replaced by the default: "5s" or "0"
+ * meant a limit, and running 600 s instead would be another run than the one asked for. */
 static int cmd_convert(int argc, char **argv)
 {
     for (int k = 1; k < argc; k++) {
@@ -395,7 +418,16 @@ static int cmd_convert(int argc, char **argv)
     if (argc != 3)
         return usage_error(USAGE_CONVERT, "%s", "convert needs OLD.h5 and NEW.h5");
     const char *tv = getenv("SPH2D_CONVERT_TIMEOUT");
-    double limit = tv && atof(tv) > 0 ? atof(tv) : 600.0;
+    double limit = 600.0;
+    if (tv != NULL && *tv != '\0') {
+        char *end = NULL;
+        limit = strtod(tv, &end);
+        if (end == tv || *end != '\0' || !isfinite(limit) || !(limit > 0.0)) {
+            fprintf(stderr, "sph2d: SPH2D_CONVERT_TIMEOUT in the environment takes a number of "
+                            "seconds > 0 (600 when unset or empty); it is '%s'\n", tv);
+            return 2;
+        }
+    }
     fflush(NULL);
     pid_t pid = fork();
     if (pid < 0) {
@@ -436,12 +468,30 @@ static int cmd_convert(int argc, char **argv)
 
 static int dispatch(int argc, char **argv);
 
+/* Whether every level of the library's messages is printed (SPH2D_VERBOSE=1). */
+static int g_verbose = 0;
+
+/* SPH2D_VERBOSE: "1" every level, "0" or unset or empty warnings and errors.  Any other value
+ * is refused (exit 2) rather than read as one of those: "yes" or "2" says the user wanted
+ * something, and which one is not ours to guess.  0 when it is accepted. */
+static int read_verbose(void)
+{
+    const char *v = getenv("SPH2D_VERBOSE");
+    if (v == NULL || *v == '\0' || strcmp(v, "0") == 0 || strcmp(v, "1") == 0) {
+        g_verbose = v != NULL && strcmp(v, "1") == 0;
+        return 0;
+    }
+    fprintf(stderr, "sph2d: SPH2D_VERBOSE in the environment takes 1 (every message of the "
+                    "plugins) or 0 (warnings and errors; also when unset or empty); it is '%s'\n", v);
+    return 2;
+}
+
 /* The library's messages (the plugins' logs): warnings and errors on stderr, every level
- * with SPH2D_VERBOSE set. */
+ * with SPH2D_VERBOSE=1. */
 static void print_log(void *user, int level, const char *source, const char *message)
 {
     (void)user;
-    if (level < SPH2D_LOG_WARN && getenv("SPH2D_VERBOSE") == NULL)
+    if (level < SPH2D_LOG_WARN && !g_verbose)
         return;
     static const char *const names[] = {"debug", "info", "warning", "error"};
     fprintf(stderr, "sph2d: %s: %s: %s\n", source, (level >= 0 && level <= 3) ? names[level] : "log",
@@ -451,7 +501,9 @@ static void print_log(void *user, int level, const char *source, const char *mes
 int main(int argc, char **argv)
 {
     sph2d_set_log_handler(print_log, NULL);
-    int code = dispatch(argc, argv);
+    int code = read_verbose();
+    if (code == 0)
+        code = dispatch(argc, argv);
     if (code == 1 || code == 2) {
         /* After HDF5 refused a damaged file, or a write failed (a full disk), its library may
          * not shut down cleanly: HDF5 1.10 leaks internal references on some of those error

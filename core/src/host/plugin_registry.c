@@ -2,6 +2,7 @@
 #define _GNU_SOURCE /* dladdr */
 #include <dirent.h>
 #include <dlfcn.h>
+#include <errno.h>
 #include <limits.h>
 #include <math.h>
 #include <stdio.h>
@@ -9,6 +10,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "plugin_file.h"
 #include "sph2d/sph2d.h"
 
 
@@ -20,6 +22,7 @@ typedef struct loaded {
 typedef struct object {
     char *path;   /* canonical path */
     void *handle; /* dlopen handle, NULL when refused */
+    int fd;       /* the checked descriptor it was loaded from, while loaded (plugin_file.c) */
 } object;
 
 typedef struct refusal {
@@ -61,8 +64,10 @@ void sph2d_registry_free(sph2d_registry *r)
     if (r == NULL)
         return;
     for (size_t k = 0; k < r->n_obj; k++) {
-        if (r->obj[k].handle)
+        if (r->obj[k].handle) {
             dlclose(r->obj[k].handle);
+            close(r->obj[k].fd);
+        }
         free(r->obj[k].path);
     }
     for (size_t k = 0; k < r->n_ref; k++) {
@@ -295,8 +300,12 @@ static int check_descriptor(const sph2d_registry *r, const sph2d_plugin_info *p,
 int sph2d_registry_load_file(sph2d_registry *r, const char *path, sph2d_error *err)
 {
     char canon[PATH_MAX];
-    if (realpath(path, canon) == NULL)
-        return refuse(r, path, err, "no such file");
+    if (realpath(path, canon) == NULL) {
+        char why[300] = "no such file";
+        if (errno != ENOENT)
+            snprintf(why, sizeof why, "no such file (%s)", strerror(errno));
+        return refuse(r, path, err, why);
+    }
     for (size_t k = 0; k < r->n_obj; k++)
         if (strcmp(r->obj[k].path, canon) == 0)
             return SPH2D_OK; /* already loaded (e.g. named explicitly and found on the path) */
@@ -306,25 +315,25 @@ int sph2d_registry_load_file(sph2d_registry *r, const char *path, sph2d_error *e
         return sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory", canon);
     }
 
-    dlerror();
-    void *hd = dlopen(canon, RTLD_NOW | RTLD_LOCAL);
+    char why[1024] = "";
+    int fd = sph2d_plugin_file_open(canon, why, sizeof why);
+    void *hd = fd < 0 ? NULL : sph2d_plugin_file_dlopen(canon, &fd, why, sizeof why);
     if (hd == NULL) {
+        if (fd >= 0)
+            close(fd);
         free(kept);
-        char why[1024];
-        const char *d = dlerror();
-        snprintf(why, sizeof why, "not a loadable shared object (%s)", d ? d : "dlopen failed");
         return refuse(r, canon, err, why);
     }
     void *sym = dlsym(hd, SPH2D_ENTRY_SYMBOL);
     if (sym == NULL) {
         dlclose(hd);
+        close(fd);
         free(kept);
         return refuse(r, canon, err, "no entry symbol " SPH2D_ENTRY_SYMBOL);
     }
     sph2d_plugin_entry_fn entry;
     memcpy(&entry, &sym, sizeof entry); /* object -> function pointer, as POSIX allows */
     const sph2d_plugin_list *list = entry(SPH2D_ABI_VERSION);
-    char why[1024] = "";
     if (list == NULL)
         snprintf(why, sizeof why, "its entry refused this host (ABI %u.%u)", SPH2D_ABI_MAJOR,
                  SPH2D_ABI_MINOR);
@@ -339,11 +348,13 @@ int sph2d_registry_load_file(sph2d_registry *r, const char *path, sph2d_error *e
         snprintf(why, sizeof why, "its plugin list is empty");
     if (why[0]) {
         dlclose(hd);
+        close(fd);
         free(kept);
         return refuse(r, canon, err, why);
     }
     if (grow((void **)&r->obj, &r->cap_obj, r->n_obj, sizeof *r->obj) != 0) {
         dlclose(hd);
+        close(fd);
         free(kept);
         r->nomem = 1;
         return sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory", canon);
@@ -351,6 +362,7 @@ int sph2d_registry_load_file(sph2d_registry *r, const char *path, sph2d_error *e
     size_t oi = r->n_obj;
     r->obj[oi].path = kept;
     r->obj[oi].handle = hd;
+    r->obj[oi].fd = fd;
     r->n_obj++;
 
     int rc = SPH2D_OK;
@@ -372,6 +384,7 @@ int sph2d_registry_load_file(sph2d_registry *r, const char *path, sph2d_error *e
     }
     if (accepted == 0) { /* nothing of it is used: unload it, keep the path as loaded */
         dlclose(hd);
+        close(fd);
         r->obj[oi].handle = NULL;
     }
     return rc;
@@ -453,10 +466,50 @@ static void load_beside(sph2d_registry *r, const char *file, const char *rel1, c
     sph2d_registry_load_dir(r, dir);
 }
 
+int sph2d_plugin_folders_check(const char *label, const char *folders, sph2d_error *err)
+{
+    for (const char *a = folders; a != NULL && *a != '\0';) {
+        const char *b = strchr(a, ':');
+        size_t n = b ? (size_t)(b - a) : strlen(a);
+        char dir[PATH_MAX];
+        if (n > 0 && n < sizeof dir) {
+            memcpy(dir, a, n);
+            dir[n] = '\0';
+            DIR *d = opendir(dir);
+            if (d == NULL)
+                return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: '%s' is not a folder sph2d can "
+                                       "read (%s); it takes folders separated by ':' (%s = '%s')",
+                                       label, dir, strerror(errno), label, folders);
+            closedir(d);
+        } else if (n > 0) {
+            return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s: a folder name of %zu characters, "
+                                   "longer than a path can be (%s = '%s')", label, n, label, folders);
+        }
+        a = b ? b + 1 : a + n;
+    }
+    return SPH2D_OK;
+}
+
+/* Checks one list of the search (see sph2d_plugin_folders_check); a folder that cannot be
+ * read is recorded as a refusal, so that the registry says why a plugin is missing. */
+static int check_path_list(sph2d_registry *r, const char *label, const char *folders)
+{
+    sph2d_error e = {0};
+    if (sph2d_plugin_folders_check(label, folders, &e) == SPH2D_OK)
+        return SPH2D_OK;
+    sph2d_error ignored = {0};
+    refuse(r, label, &ignored, e.message);
+    return e.code;
+}
+
 int sph2d_registry_load_search_path(sph2d_registry *r, const char *extra)
 {
+    const char *env = getenv("SPH2D_PLUGIN_PATH");
+    int rc = check_path_list(r, "the extra plugin folders", extra);
+    if (check_path_list(r, "SPH2D_PLUGIN_PATH", env) != SPH2D_OK)
+        rc = SPH2D_ERR_INPUT;
     load_path_list(r, extra);
-    load_path_list(r, getenv("SPH2D_PLUGIN_PATH"));
+    load_path_list(r, env);
     /* The folder beside the running program: build/bin -> build/plugins, and
      * PREFIX/bin -> PREFIX/lib/sph2d/plugins. */
     char exe[PATH_MAX];
@@ -470,7 +523,7 @@ int sph2d_registry_load_search_path(sph2d_registry *r, const char *extra)
     Dl_info self;
     if (dladdr((void *)&sph2d_registry_load_search_path, &self) != 0 && self.dli_fname != NULL)
         load_beside(r, self.dli_fname, "sph2d/plugins", "../plugins");
-    return SPH2D_OK;
+    return rc;
 }
 
 size_t sph2d_registry_count(const sph2d_registry *r) { return r->n_pl; }
