@@ -57,9 +57,9 @@ EDITS = [
     ("wedge", _attr("/plugins/eos/c0", 1e300), "c0 = 1e+300 m/s of /plugins/eos"),
     ("cylinder_in_tank", _raise_vertex, "/bodies/0/outline_x[3] = "),
     # the field the user must change, not the kernel or the body's particles
-    ("cylinder_in_tank", _attr("/parameters/h", 1e-300), "/parameters/h = 1e-300 m"),
+    ("cylinder_in_tank", _attr("/parameters/h", 1e-300), "/parameters/h, dx = 1e-300, "),
     ("cylinder_in_tank", _attr("/bodies/0/vx", 1e300), "/bodies/0/vx, vy, omega = 1e+300, "),
-    ("cylinder_in_tank", _attr("/bodies/0/omega", 1e6), "omega = 1000000"),
+    ("cylinder_in_tank", _attr("/bodies/0/omega", 1e6), "/bodies/0/vx, vy, omega = 1, 0, 1000000 (disc)"),
     ("wedge", _far_times, "/bodies/0/t[0] = -1e+300"),
     ("wedge", _attr("/parameters/hydrostatic_surface_y", 1e6), "/parameters/hydrostatic_surface_y = 1000000"),
 ]

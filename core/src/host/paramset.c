@@ -146,11 +146,12 @@ static const char *type_name(int type)
 const char *sph2d_field_name(const char *where, const char *what, const char *name, char *buf,
                              size_t len)
 {
-    const char *last = strrchr(where, ':');
-    const char *tail = last ? last + 1 : where;
-    while (*tail == ' ')
-        tail++;
-    if (*tail == '/')
+    /* a group path follows the file's name and ": " ("case.h5: /parameters"); a where
+     * without it is a file name alone, absolute or not ("/lib/eos.so") */
+    const char *tail = NULL;
+    for (const char *q = strstr(where, ": "); q != NULL; q = strstr(q + 1, ": "))
+        tail = q + 2;
+    if (tail != NULL && *tail == '/')
         snprintf(buf, len, "%s%s%s", where, tail[strlen(tail) - 1] == '/' ? "" : "/", name);
     else
         snprintf(buf, len, "%s: %s '%s'", where, what, name);

@@ -59,18 +59,36 @@ void sph2d_grid_build(sph2d_grid *g, size_t n, const double *x, const double *y)
         cellof[k] = cy * g->ncx + cx;
     }
     /* Counting sort; the scatter is serial so that the order within a cell is the
-     * storage order, whatever the thread count. */
-    memset(start, 0, (nc + 1) * sizeof *start);
+     * storage order, whatever the thread count.  Only start[lo..hi] can change: below the
+     * first occupied cell of this build and the last start[] is 0, above their last one it is
+     * n (unless n changed), so the cost is O(n + hi - lo), not O(cells). */
+    size_t cmin = nc, cmax = 0;
+    for (size_t k = 0; k < n; k++) {
+        size_t c = (size_t)cellof[k];
+        cmin = c < cmin ? c : cmin;
+        cmax = c > cmax ? c : cmax;
+    }
+    if (n == 0)
+        cmin = cmax = 0;
+    size_t lo = 0, hi = nc;
+    if (n == g->n_built) {
+        lo = cmin < g->c_lo ? cmin : g->c_lo;
+        hi = cmax + 1 > g->c_hi ? cmax + 1 : g->c_hi;
+    }
+    memset(start + lo, 0, (hi - lo + 1) * sizeof *start);
     for (size_t k = 0; k < n; k++)
         start[cellof[k] + 1]++;
-    for (size_t c = 0; c < nc; c++)
+    for (size_t c = lo; c < hi; c++)
         start[c + 1] += start[c];
     /* start[c] is now the first slot of cell c; fill using start as a cursor, then shift */
     for (size_t k = 0; k < n; k++)
         g->order[start[cellof[k]]++] = (int32_t)k;
-    for (size_t c = nc; c > 0; c--)
+    for (size_t c = hi; c > lo; c--)
         start[c] = start[c - 1];
-    start[0] = 0;
+    start[lo] = 0;
+    g->c_lo = cmin;
+    g->c_hi = cmax + 1;
+    g->n_built = n;
 #pragma omp parallel for schedule(static)
     for (size_t k = 0; k < n; k++) {
         g->xs[k] = x[g->order[k]];

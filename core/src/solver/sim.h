@@ -108,6 +108,10 @@ typedef struct sph2d_grid {
                          of the force loop then reads memory contiguously (n +
                          SPH2D_SCAN_PAD entries, the last ones 0) */
     size_t n_alloc;   /* particles the arrays can hold */
+    /* start[c] is 0 for c <= c_lo and n_built for c >= c_hi: a build touches only the cells
+     * between the occupied ones of this build and the last, so its cost follows the
+     * particles, not a domain mostly empty */
+    size_t c_lo, c_hi, n_built;
 } sph2d_grid;
 
 /* The neighbour scan tests candidates 4 at a time, so the sorted arrays it reads (xs, ys,
