@@ -164,14 +164,26 @@ static void refused_with(sph2d_case *c, const char *const *want, size_t n_want)
 
 /* A body's own fields too fast for a weakly compressible start are named with the values
  * the file holds (not its particles' velocities, which no file holds): a free body's vx =
- * 1e300 or omega = 1e6, an imposed one's series at t = 0. */
+ * 1e300 or omega = 1e6, an imposed one's series at t = 0; and a constant external load that
+ * alone would bring the body's particles to the sound speed within the run (force_x =
+ * 1e300 or torque = -1e300 ran to exit 0 with an infinite contact energy). */
 static void test_body_speed_named(void **st)
 {
     (void)st;
-    for (int q = 0; q < 3; q++) {
+    for (int q = 0; q < 5; q++) {
         sph2d_case c;
         open_case(&c, 0.01, 0, 0, 0, 3, 0.0, 0.5, 9.81, 1e-3);
-        if (q < 2) {
+        if (q >= 3) {
+            st_free_body(&c, 1.0, 0.01, 0.0, 0.5);
+            if (q == 3)
+                c.bodies[0].fx_ext = 1e300;
+            else
+                c.bodies[0].torque_ext = -1e300;
+            const char *want[] = {q == 3 ? "/bodies/0/force_x, force_y, torque = 1e+300, 0, 0 (unnamed"
+                                         : "/bodies/0/force_x, force_y, torque = 0, 0, -1e+300 (unnamed",
+                                  "the load would bring its particles"};
+            refused_with(&c, want, 2);
+        } else if (q < 2) {
             st_free_body(&c, 1.0, 0.01, 0.0, 0.5);
             if (q == 0)
                 c.bodies[0].vx = 1e300;

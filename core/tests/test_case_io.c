@@ -1101,7 +1101,7 @@ static const bad_input bad_inputs[] = {
               DSET("/particles/motion", T_I32, NP, -1)}},
     {"probes", "probe_out.h5", INPUT, "/probes/pressure/x[1] = 1.5", "outside the domain, /parameters/domain_xmin, domain_xmax = 0, 1",
      .edit = edit_probe},
-    {"probes", "gauge.h5", INPUT, "/probes/height/y0[0] = 0.9", "must be < y1[0] = 0.9",
+    {"probes", "gauge.h5", INPUT, "/probes/height/y0[0], y1[0] = 0.9, 0.9", "y0 must be < y1",
      .edit = edit_gauge},
     {"probes", "probe_names.h5", INPUT, "missing dataset /probes/height/name", NULL,
      .file = {DEL_LINK("/probes/height/name")}},

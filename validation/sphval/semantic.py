@@ -35,7 +35,10 @@ bytes.
 The judge: each mutant runs `sph2d run case.h5 -o out.h5 --quiet --threads 1` in its folder
 under a time limit (its process group is killed then) and 4 GB of address space.
 
-- a signal, a timeout or an exit code other than 0, 2 or 3 is a failure;
+- a signal, a timeout or an exit code other than 0, 2 or 3 is a failure.  At the time limit
+  the run gets SIGTERM: one that stops between steps, having advanced its time, is "slow"
+  (a case that asks for many steps, c0 = 1e6 m/s, say), allowed and counted apart; one
+  that does not answer within TERM_GRACE, or is still at t = 0, is a timeout;
 - exit 2 must name the mutated field in its message: the HDF5 path of the attribute (e.g.
   /parameters/cfl, /plugins/eos/c0, /particles/x/units) or of the dataset (/particles/x for
   an element of it; an index may follow), not followed by another name character
@@ -730,7 +733,7 @@ class Outcome:
     index: int
     cls: str
     label: str  # the mutation
-    result: str  # "exit N", "signal N" or "timeout"
+    result: str  # "exit N", "signal N", "slow" or "timeout"
     outcome: str  # the row of the summary: the result, or the failure's name
     ok: bool
     message: str = ""  # sph2d's, or what the judge found in the output
@@ -821,9 +824,13 @@ def check_output(path: pathlib.Path, tree: Group, m: Mutation) -> Optional[Tuple
     return None
 
 
+# seconds a run stopped at the time limit with SIGTERM has to say where it was
+TERM_GRACE = 10.0
+
+
 def run_one(exe: str, folder: pathlib.Path, timeout: float) -> Tuple[str, str]:
     """Runs the mutant in its folder, in a process group of its own (killed whole at the time
-    limit) with ADDRESS_SPACE bytes of address space: ("exit N" | "signal N" | "timeout",
+    limit) with ADDRESS_SPACE bytes of address space: ("exit N" | "signal N" | "slow" | "timeout",
     stderr)."""
     env = dict(os.environ, OMP_WAIT_POLICY="passive", OMP_NUM_THREADS="1")
     cmd = [exe, "run", CASE_NAME, "-o", "out.h5", "--quiet", "--threads", "1"]
@@ -834,8 +841,19 @@ def run_one(exe: str, folder: pathlib.Path, timeout: float) -> Tuple[str, str]:
     try:
         _, err = p.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
-        os.killpg(p.pid, signal.SIGKILL)
-        _, err = p.communicate()
+        # SIGTERM first: sph2d stops between steps and says where it was.  A run that answers
+        # having advanced its time is slow (a case that asks for many steps), not hung; one
+        # that does not answer, or never left t = 0, is hung
+        os.killpg(p.pid, signal.SIGTERM)
+        try:
+            _, err = p.communicate(timeout=TERM_GRACE)
+        except subprocess.TimeoutExpired:
+            os.killpg(p.pid, signal.SIGKILL)
+            _, err = p.communicate()
+            return "timeout", f"no end within {timeout:g} s, nor {TERM_GRACE:g} s after SIGTERM; " + err
+        at = re.search(r"interrupted at step (\d+), t = (\S+) s", err)
+        if p.returncode == 143 and at and int(at.group(1)) > 0 and float(at.group(2)) > 0.0:
+            return "slow", f"still stepping after {timeout:g} s: " + err
         return "timeout", f"no end within {timeout:g} s; " + err
     return (f"signal {-p.returncode}" if p.returncode < 0 else f"exit {p.returncode}"), err
 
@@ -864,6 +882,9 @@ def judge(result: str, message: str, m: Mutation, out: pathlib.Path, tree: Group
         # allowed, but counted apart: an instability in the first step may be a set-up the
         # solver should have refused
         return ("exit 3 in the first step" if 0 <= _steps(out) <= 1 else "exit 3"), True, ""
+    if result == "slow":
+        # what the format refuses must be refused at set-up, not run however slowly
+        return ("slow, refused by the format", False, "") if m.refuse else ("slow", True, "")
     if result == "exit 0":
         if m.refuse:
             return "exit 0 refused by the format", False, ""

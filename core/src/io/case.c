@@ -354,8 +354,9 @@ static int check_probes(const chk *k, const sph2d_case *c)
             if (!(pr->hy0[i] < pr->hy1[i])) {
                 char b1[40], b2[40];
                 return sph2d_error_set(k->err, SPH2D_ERR_INPUT,
-                                       "%s: /probes/height/y0[%zu] = %s: must be < y1[%zu] = %s",
-                                       k->where, i, sph2d_chk_num(b1, pr->hy0[i]), i, sph2d_chk_num(b2, pr->hy1[i]));
+                                       "%s: /probes/height/y0[%zu], y1[%zu] = %s, %s: y0 must be < y1",
+                                       k->where, i, i, sph2d_chk_num(b1, pr->hy0[i]),
+                                       sph2d_chk_num(b2, pr->hy1[i]));
             }
         if ((rc = sph2d_chk_inside(k, "/probes/height/x", pr->hx, pr->n_height, p->domain_xmin,
                                p->domain_xmax, 1, 0)) ||

@@ -204,9 +204,9 @@ static int check_outline(const chk *k, const sph2d_case *c, size_t m, const sph2
             char bx[40], by[40], gx[40], gy[40], ga[40];
             return sph2d_error_set(k->err, SPH2D_ERR_INPUT,
                                    "%s: %s, outline_y do not enclose the body's particle %zu "
-                                   "(/particles/x[%zu] = %s, y[%zu] = %s; u = %g, v = %g m in "
-                                   "the frame of %s/cx, cy, angle = %s, %s, %s)",
-                                   k->where, fx, i, i, sph2d_chk_num(bx, c->x[i]), i,
+                                   "(/particles/body[%zu] = %zu, x[%zu] = %s, y[%zu] = %s; u = "
+                                   "%g, v = %g m in the frame of %s/cx, cy, angle = %s, %s, %s)",
+                                   k->where, fx, i, i, m, i, sph2d_chk_num(bx, c->x[i]), i,
                                    sph2d_chk_num(by, c->y[i]), u, v, gpath,
                                    sph2d_chk_num(gx, b->cx), sph2d_chk_num(gy, b->cy),
                                    sph2d_chk_num(ga, b->angle));

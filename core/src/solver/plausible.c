@@ -142,25 +142,45 @@ static int bodies_plausible(const sph2d_sim *s, const char *src, sph2d_error *er
     const double c0 = s->c0;
     for (size_t k = 0; k < s->n_bodies; k++) {
         const sph2d_rbody *b = &s->bodies[k];
+        /* a free body's constant external load alone, unresisted over the run (Newton-Euler,
+         * dV/dt = F/M, d omega/dt = T/I_G), must not bring its particles to the sound
+         * speed: the fluid and walls would stop it only through a collapse of the step */
+        if (b->def.motion != SPH2D_BODY_IMPOSED && b->def.mass > 0.0 && b->def.inertia > 0.0) {
+            const double te = s->prm.t_end;
+            double vl = hypot(b->def.fx_ext, b->def.fy_ext) / b->def.mass * te +
+                        fabs(b->def.torque_ext) / b->def.inertia * te * b->reach;
+            if (!(vl < c0)) {
+                char b1[40], b2[40], b3[40];
+                return sph2d_error_set(err, SPH2D_ERR_INPUT,
+                                       "%s: /bodies/%zu/force_x, force_y, torque = %s, %s, %s (%s, "
+                                       "mass %g kg/m, inertia %g kg m): alone over t_end = %g s "
+                                       "the load would bring its particles (up to %g m from G) "
+                                       "to %g m/s, not below the sound speed c0 = %g m/s",
+                                       src, k, num(b1, b->def.fx_ext), num(b2, b->def.fy_ext),
+                                       num(b3, b->def.torque_ext),
+                                       b->def.name ? b->def.name : "unnamed", b->def.mass,
+                                       b->def.inertia, te, b->reach, vl, c0);
+            }
+        }
         double v = hypot(b->vx, b->vy) + fabs(b->omega) * b->reach;
         if (v < c0)
             continue;
-        char b1[40], b2[40], b3[40];
+        char b1[40], b2[40], b3[40], eos[1024];
         const char *name = b->def.name ? b->def.name : "unnamed";
         if (b->def.motion == SPH2D_BODY_IMPOSED)
             return sph2d_error_set(err, SPH2D_ERR_INPUT,
                                    "%s: /bodies/%zu (%s): its series /bodies/%zu/vx, vy, omega give "
                                    "vx = %s, vy = %s, omega = %s at t = 0: its particles (up to "
                                    "%g m from G) would start at %g m/s, not below the sound speed "
-                                   "c0 = %g m/s",
+                                   "c0 = %g m/s of %s",
                                    src, k, name, k, num(b1, b->vx), num(b2, b->vy),
-                                   num(b3, b->omega), b->reach, v, c0);
+                                   num(b3, b->omega), b->reach, v, c0, eos_of(s, eos, sizeof eos));
         return sph2d_error_set(err, SPH2D_ERR_INPUT,
                                "%s: /bodies/%zu/vx, vy, omega = %s, %s, %s (%s): its particles "
                                "(up to %g m from G) would start at %g m/s, not below the sound "
-                               "speed c0 = %g m/s",
+                               "speed c0 = %g m/s of %s",
                                src, k, num(b1, b->vx), num(b2, b->vy), num(b3, b->omega), name,
-                               b->reach, v, c0);
+                               b->reach, v, c0, eos_of(s, eos, sizeof eos));
     }
     return SPH2D_OK;
 }
@@ -197,12 +217,13 @@ int sph2d_start_plausible(const sph2d_sim *s, const char *src, sph2d_error *err)
     for (size_t i = 0; i < pa->n; i++) {
         double v = hypot(pa->vx[i], pa->vy[i]);
         if (!(v < c0)) {
-            char b1[40], b2[40];
+            char b1[40], b2[40], eos[1024];
             return sph2d_error_set(err, SPH2D_ERR_INPUT,
                                    "%s: /particles/vx[%zu] = %s, vy[%zu] = %s: the speed %g m/s is "
-                                   "not below the sound speed c0 = %g m/s of /plugins/eos (a weakly "
+                                   "not below the sound speed c0 = %g m/s of %s (a weakly "
                                    "compressible flow runs at a tenth of it)",
-                                   src, i, num(b1, pa->vx[i]), i, num(b2, pa->vy[i]), v, c0);
+                                   src, i, num(b1, pa->vx[i]), i, num(b2, pa->vy[i]), v, c0,
+                                   eos_of(s, eos, sizeof eos));
         }
         if (!(pa->c[i] >= 0.5 * c0 && pa->c[i] <= 2.0 * c0)) {
             char eos[1024], b1[40];

@@ -200,7 +200,8 @@ int sph2d_sim_create(const sph2d_case *c, sph2d_registry *r, sph2d_sim **out, sp
     }
     if (s->prm.hydrostatic_init && !(s->prm.gravity_y < 0.0)) {
         rc = sph2d_error_set(err, SPH2D_ERR_INPUT,
-                             "%s: /parameters/hydrostatic_init = 1 needs gravity_y < 0 (it is %g)",
+                             "%s: /parameters/hydrostatic_init, gravity_y = 1, %g: a hydrostatic start "
+                             "needs gravity_y < 0",
                              src, s->prm.gravity_y);
         goto fail;
     }
