@@ -3,6 +3,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "sph2d/sph2d.h"
 #include "log.h"
@@ -184,4 +185,17 @@ void sph2d_log_message(int level, const char *source, const char *message)
     sph2d_log_fn fn = g_log_fn;
     if (fn != NULL)
         fn(g_log_user, level, source ? source : "", message ? message : "");
+}
+
+const char *sph2d_file_kind(unsigned int st_mode)
+{
+    mode_t m = (mode_t)st_mode;
+    return S_ISDIR(m)    ? "a directory"
+           : S_ISFIFO(m) ? "a FIFO"
+           : S_ISCHR(m)  ? "a character device"
+           : S_ISBLK(m)  ? "a block device"
+           : S_ISSOCK(m) ? "a socket"
+           : S_ISLNK(m)  ? "a symbolic link"
+           : S_ISREG(m)  ? "a regular file"
+                         : "a file of an unknown type";
 }

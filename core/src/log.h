@@ -22,4 +22,8 @@ __attribute__((visibility("hidden"))) const char *sph2d_field_name(const char *w
                                                                    const char *name, char *buf,
                                                                    size_t len);
 
+/* What a file that is not a regular one is, for messages: "a directory", "a FIFO", "a
+ * character device", ... from its st_mode (error.c). */
+__attribute__((visibility("hidden"))) const char *sph2d_file_kind(unsigned int st_mode);
+
 #endif

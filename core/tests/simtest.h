@@ -78,6 +78,24 @@ static inline sph2d_registry *st_stock(void)
     return r;
 }
 
+/* sph2d_sim_create on c must refuse it as bad input (exit 2) with every `want` in the
+ * message; c is freed. */
+static inline void st_refused_with(sph2d_case *c, const char *const *want, size_t n_want)
+{
+    sph2d_registry *r = st_stock();
+    sph2d_sim *s = NULL;
+    sph2d_error err = {0};
+    assert_int_equal(sph2d_sim_create(c, r, &s, &err), SPH2D_ERR_INPUT);
+    print_message("%s\n", err.message);
+    assert_null(s);
+    for (size_t q = 0; q < n_want; q++)
+        if (strstr(err.message, want[q]) == NULL)
+            fail_msg("'%s' not in: %s", want[q], err.message);
+    assert_int_equal(sph2d_exit_code(err.code), 2);
+    sph2d_case_free(c);
+    sph2d_registry_free(r);
+}
+
 /* A simulation of case c with the stock plugins; st_finish() releases all three. */
 static inline sph2d_sim *st_start(const sph2d_case *c, sph2d_registry **r)
 {

@@ -146,21 +146,6 @@ static void test_imposed_series(void **st)
     sph2d_case_free(&c);
 }
 
-/* sph2d_sim_create on c must refuse it (exit 2) with every `want` in the message. */
-static void refused_with(sph2d_case *c, const char *const *want, size_t n_want)
-{
-    sph2d_registry *r = st_stock();
-    sph2d_sim *s = NULL;
-    sph2d_error err = {0};
-    assert_int_equal(sph2d_sim_create(c, r, &s, &err), SPH2D_ERR_INPUT);
-    print_message("%s\n", err.message);
-    assert_null(s);
-    for (size_t q = 0; q < n_want; q++)
-        if (strstr(err.message, want[q]) == NULL)
-            fail_msg("'%s' not in: %s", want[q], err.message);
-    sph2d_case_free(c);
-    sph2d_registry_free(r);
-}
 
 /* A body's own fields too fast for a weakly compressible start are named with the values
  * the file holds (not its particles' velocities, which no file holds): a free body's vx =
@@ -182,7 +167,7 @@ static void test_body_speed_named(void **st)
             const char *want[] = {q == 3 ? "/bodies/0/force_x, force_y, torque = 1e+300, 0, 0 (unnamed"
                                          : "/bodies/0/force_x, force_y, torque = 0, 0, -1e+300 (unnamed",
                                   "the load would bring its particles"};
-            refused_with(&c, want, 2);
+            st_refused_with(&c, want, 2);
         } else if (q < 2) {
             st_free_body(&c, 1.0, 0.01, 0.0, 0.5);
             if (q == 0)
@@ -190,12 +175,12 @@ static void test_body_speed_named(void **st)
             else
                 c.bodies[0].omega = 1e6;
             const char *want[] = {"/bodies/0/vx, vy, omega = ", q == 0 ? "= 1e+300, 0, 0 (unnamed)" : "= 0, 0, 1000000 (unnamed)"};
-            refused_with(&c, want, 2);
+            st_refused_with(&c, want, 2);
         } else {
             const double t[] = {0.0, 2.0}, vx[] = {50.0, 50.0}, vy[] = {0.0, 0.0};
             st_impose(&c, 2, t, vx, vy, NULL, 0.0, 0.5, SPH2D_INTERP_LINEAR, 0);
             const char *want[] = {"/bodies/0/vx, vy, omega give vx = 50, vy = 0, omega = 0 at t = 0"};
-            refused_with(&c, want, 1);
+            st_refused_with(&c, want, 1);
         }
     }
 }
@@ -218,7 +203,7 @@ static void test_series_times_bounded(void **st)
             st_impose(&c, 4, close, v4, z4, NULL, 0.0, 0.5, SPH2D_INTERP_CUBIC, 0);
         const char *want[] = {q == 0 ? "/bodies/0/t[0] = -1e+300: the series' times must lie within 1000000 s"
                                      : "/bodies/0/t[1] = 0: 1e-300 s after t[0] = -1e-300"};
-        refused_with(&c, want, 1);
+        st_refused_with(&c, want, 1);
     }
 }
 
@@ -260,7 +245,7 @@ static void test_outline_bounded(void **st)
         const char *want[] = {q == 0   ? "/bodies/0/outline_x[3] = -0.02, outline_y[3] = 1000000.02"
                               : q == 1 ? "/probes/pressure/x[0] = 0, y[0] = 1000000: on body 0"
                                        : "/bodies/0/outline_x, outline_y: 1197300 pressure samples"};
-        refused_with(&c, want, 1);
+        st_refused_with(&c, want, 1);
     }
 }
 

@@ -322,22 +322,6 @@ static void test_implausible_start_refused(void **st)
     }
 }
 
-/* sph2d_sim_create on c refuses it (exit 2) with every `want` in the message; c freed. */
-static void refused_with(sph2d_case *c, const char *const *want, size_t n_want)
-{
-    sph2d_registry *r = st_stock();
-    sph2d_sim *s = NULL;
-    sph2d_error err = {0};
-    assert_int_equal(sph2d_sim_create(c, r, &s, &err), SPH2D_ERR_INPUT);
-    print_message("%s\n", err.message);
-    assert_null(s);
-    for (size_t q = 0; q < n_want; q++)
-        if (strstr(err.message, want[q]) == NULL)
-            fail_msg("'%s' not in: %s", want[q], err.message);
-    assert_int_equal(sph2d_exit_code(err.code), 2);
-    sph2d_case_free(c);
-    sph2d_registry_free(r);
-}
 
 /* Parameters with which a run would never end are refused at set-up naming them: a Courant
  * number of 1e-300, a fixed step of 1e-300 s or 1e-12 s (below a millionth of the acoustic
@@ -373,7 +357,7 @@ static void test_endless_run_refused(void **st)
         case 6: p->h = 1e-300; break;
         default: p->h = p->dx = 1e-9; break;
         }
-        refused_with(&c, cases[q].want, 2);
+        st_refused_with(&c, cases[q].want, 2);
     }
 }
 
@@ -402,7 +386,7 @@ static void test_eos_state_checked_at_start(void **st)
                             "with /plugins/eos/rho0, c0, gamma, p0 = 1000, 1e+300, 7, 0 (tait)",
                             "the hydrostatic start failed (", "nan Pa has no density"};
         const char *w2[] = {"/parameters/hydrostatic_surface_y = 1000000: outside the domain"};
-        refused_with(&c, q == 0 ? w0 : q == 1 ? w1 : w2, q == 2 ? 1 : 3);
+        st_refused_with(&c, q == 0 ? w0 : q == 1 ? w1 : w2, q == 2 ? 1 : 3);
     }
 }
 

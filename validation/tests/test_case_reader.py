@@ -6,12 +6,13 @@ import os
 import shutil
 import signal
 import subprocess
-import sys
 import time
 
 import h5py
 import numpy as np
 import pytest
+
+from runs import build_case
 
 REASON = "sph2d reads only objects stored in the file itself"
 NUL_REASON = "nothing but padding may follow a NUL"
@@ -28,13 +29,7 @@ def built(tmp_path_factory):
     d = tmp_path_factory.mktemp("cases")
     out = {}
     for case, sets in (("hydrostatic", ()), ("cylinder_in_tank", ("t_end=0.002",))):
-        path = d / f"{case}.h5"
-        args = [sys.executable, "-m", "sphval", "build", case, "--resolution", "coarse", "-o", str(path)]
-        for s in sets:
-            args += ["--set", s]
-        r = subprocess.run(args, capture_output=True, text=True, timeout=300)
-        assert r.returncode == 0, r.stderr
-        out[case] = path
+        out[case] = build_case(d, case, *sets)
     return out
 
 

@@ -6,35 +6,14 @@ import random
 import signal
 import stat
 import subprocess
-import sys
 import time
 
 import numpy as np
 import pytest
 
-
-def _build(tmp_path, case, *sets, name=None):
-    path = tmp_path / (name or f"{case}.h5")
-    args = [sys.executable, "-m", "sphval", "build", case, "--resolution", "coarse", "-o", str(path)]
-    for s in sets:
-        args += ["--set", s]
-    r = subprocess.run(args, capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr
-    return path
+from runs import build_case, read_output
 
 
-def _frames(path):
-    """Every frame and series of an output file, read whole, and its status."""
-    import h5py
-
-    with h5py.File(path, "r") as f:
-        frames = {name: (float(g.attrs["time"]), int(g.attrs["step"]),
-                         {k: g[k][...] for k in ("x", "y", "vx", "vy", "rho", "p", "kind")})
-                  for name, g in sorted(f["frames"].items())}
-        series = {f"{grp}/{k}": f["series"][grp][k][...] for grp in ("diagnostics", "probes", "bodies")
-                  for k in f["series"][grp] if k != "name" and f["series"][grp][k].ndim >= 1}
-        status = f.attrs["status"]
-    return frames, series, status.decode() if isinstance(status, bytes) else str(status)
 
 
 def _same_run(a, b):
@@ -64,8 +43,8 @@ def _leftovers(folder):
 def tank(tmp_path_factory):
     """A coarse tank: a short run (`short`) and one long enough to be caught running (`long`)."""
     d = tmp_path_factory.mktemp("tank")
-    return {"short": _build(d, "hydrostatic", "t_end=0.05", "average_from=0.01", name="short.h5"),
-            "long": _build(d, "hydrostatic", "t_end=3", "average_from=0.1", "output_interval=0.05",
+    return {"short": build_case(d, "hydrostatic", "t_end=0.05", "average_from=0.01", name="short.h5"),
+            "long": build_case(d, "hydrostatic", "t_end=3", "average_from=0.1", "output_interval=0.05",
                            name="long.h5")}
 
 
@@ -95,9 +74,9 @@ def test_a_second_run_never_touches_an_output_another_run_writes(sph2d, tank, tm
     assert b.returncode == 2 and "being written by another sph2d run" in b.stderr, b.stderr
     assert a.poll() is None, "run A ended before run B was tried: make the long tank longer"
     assert a.wait(timeout=300) == 0, a.stderr.read()
-    result = _frames(out)
+    result = read_output(out)
     assert result[2] == "completed"
-    _same_run(result, _frames(ref))
+    _same_run(result, read_output(ref))
     assert _leftovers(tmp_path) == []
 
 
@@ -106,7 +85,7 @@ def test_the_output_may_not_be_the_case_file(sph2d, tmp_path, how):
     """-o naming the case file (directly, through a symbolic or a hard link), or an output
     whose restart file or XDMF sidecar would be the case file, is refused with --overwrite
     too (exit 2), and the case file keeps its bytes."""
-    case = _build(tmp_path, "hydrostatic", "t_end=0.02", "average_from=0.01", name="case.h5")
+    case = build_case(tmp_path, "hydrostatic", "t_end=0.02", "average_from=0.01", name="case.h5")
     data = case.read_bytes()
     if how == "itself":
         out = case
@@ -206,11 +185,11 @@ def test_sigint_or_sigterm_then_resume_gives_the_same_run_bit_for_bit(sph2d, tmp
     time: after every stop the file holds frames of the uninterrupted run only, and the run
     that finally completes has its frames, series and final state, bit for bit (no frame at
     the interrupt time, no renumbered frames)."""
-    path = _build(tmp_path, case, *sets)
+    path = build_case(tmp_path, case, *sets)
     env = dict(os.environ, OMP_WAIT_POLICY="passive")
     ref = tmp_path / "ref.h5"
     assert _run(sph2d, path, "-o", ref, "--threads", "2", env=env).returncode == 0
-    ref_run = _frames(ref)
+    ref_run = read_output(ref)
     out, restart = tmp_path / "out.h5", tmp_path / "out.restart.h5"
     rng = random.Random(20261222)
     stops = 0
@@ -230,12 +209,12 @@ def test_sigint_or_sigterm_then_resume_gives_the_same_run_bit_for_bit(sph2d, tmp
         if p.returncode == 0:
             break
         assert p.returncode == (130 if sig == signal.SIGINT else 143), err
-        frames, _, status = _frames(out)
+        frames, _, status = read_output(out)
         assert status == "interrupted"
         for name, (t, step, fields) in frames.items():
             assert (t, step) == ref_run[0][name][:2], name  # no frame at the interrupt time
             assert all(np.array_equal(v, ref_run[0][name][2][k]) for k, v in fields.items()), name
         cmd = [sph2d, "run", "--resume", str(out), "--quiet", "--threads", str(rng.choice((1, 2)))]
     assert stops == n_stops
-    _same_run(_frames(out), ref_run)
+    _same_run(read_output(out), ref_run)
     assert not restart.exists()

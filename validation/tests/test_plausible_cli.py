@@ -3,21 +3,14 @@ step forever or end with non-finite results are refused at set-up with exit 2, n
 field and the value the file holds (docs/case-format.md, the start's plausibility)."""
 
 import subprocess
-import sys
 
 import h5py
 import numpy as np
 import pytest
 
+from runs import build_case
 
-def _build(tmp_path, case, *sets):
-    path = tmp_path / f"{case}.h5"
-    args = [sys.executable, "-m", "sphval", "build", case, "--resolution", "coarse", "-o", str(path)]
-    for s in sets:
-        args += ["--set", s]
-    r = subprocess.run(args, capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr
-    return path
+
 
 
 @pytest.fixture(scope="module")
@@ -25,7 +18,7 @@ def cases(tmp_path_factory):
     """The dry cylinder (a free body with an outline, walls only) and the wedge (an imposed
     series over water at rest from a hydrostatic start), built once."""
     d = tmp_path_factory.mktemp("plausible")
-    return {"cylinder_in_tank": _build(d, "cylinder_in_tank"), "wedge": _build(d, "wedge")}
+    return {"cylinder_in_tank": build_case(d, "cylinder_in_tank"), "wedge": build_case(d, "wedge")}
 
 
 def _attr(path, value):

@@ -66,6 +66,26 @@ def real_plugin(build_dir):
     return build_dir / "plugins" / "kernel-wendland.so"
 
 
+def refused_from_every_path(sph2d, coarse_case, tmp_path, folder, bad, reason_ok):
+    """`bad`, in plugin folder `folder`, must be listed as refused by `sph2d plugins` with a
+    reason `reason_ok` accepts and skipped by a run, from --plugin-path and from
+    SPH2D_PLUGIN_PATH; a case naming it as /plugins/kernel/file must end with exit 2 before
+    any output.  Returns that case and its run's stderr."""
+    for args, env in [(["--plugin-path", str(folder)], None), ([], {"SPH2D_PLUGIN_PATH": str(folder)})]:
+        r = run(sph2d, "plugins", *args, env=env)
+        assert r.returncode == 0, r.stderr  # not SIGBUS (-7), not a hang
+        assert reason_ok(refused(r.stdout)[str(bad)]), r.stdout
+        assert "wendland" in r.stdout  # the stock plugins still load
+        r = run(sph2d, "run", str(coarse_case), "-o", str(tmp_path / "o.h5"), "--overwrite", "--quiet",
+                "--max-steps", "2", *args, env=env)
+        assert r.returncode == 0, r.stderr
+    case = with_kernel_file(coarse_case, tmp_path / "case.h5", str(bad))
+    r = run(sph2d, "run", str(case), "-o", str(tmp_path / "o2.h5"), "--quiet")
+    assert r.returncode == 2, r.stderr
+    assert not (tmp_path / "o2.h5").exists()
+    return case, r.stderr
+
+
 @pytest.mark.parametrize("fraction", [None, 0.25, 0.4, 0.5])
 def test_a_truncated_plugin_is_refused_with_its_reason_from_every_path(sph2d, build_dir, coarse_case,
                                                                        tmp_path, fraction):
@@ -75,40 +95,21 @@ def test_a_truncated_plugin_is_refused_with_its_reason_from_every_path(sph2d, bu
     folder.mkdir()
     so = folder / "cut.so"
     so.write_bytes(whole[:cut])
-    why = f"not a loadable shared object: truncated"
-    for args, env in [(["--plugin-path", str(folder)], None), ([], {"SPH2D_PLUGIN_PATH": str(folder)})]:
-        r = run(sph2d, "plugins", *args, env=env)
-        assert r.returncode == 0, r.stderr  # not SIGBUS (-7)
-        assert refused(r.stdout)[str(so)].startswith(why), r.stdout
-        assert "wendland" in r.stdout  # the stock plugins still load
-        # a run searching that folder goes on without the refused object
-        r = run(sph2d, "run", str(coarse_case), "-o", str(tmp_path / "o.h5"), "--overwrite", "--quiet",
-                "--max-steps", "2", *args, env=env)
-        assert r.returncode == 0, r.stderr
-    case = with_kernel_file(coarse_case, tmp_path / "case.h5", str(so))
-    r = run(sph2d, "run", str(case), "-o", str(tmp_path / "o2.h5"), "--quiet")
-    assert r.returncode == 2, r.stderr
-    assert f"{case}: /plugins/kernel/file = '{so}': {why}" in r.stderr
-    assert f"the file has {cut} bytes" in r.stderr
-    assert not (tmp_path / "o2.h5").exists()
+    why = "not a loadable shared object: truncated"
+    case, err = refused_from_every_path(sph2d, coarse_case, tmp_path, folder, so,
+                                        lambda reason: reason.startswith(why))
+    assert f"{case}: /plugins/kernel/file = '{so}': {why}" in err
+    assert f"the file has {cut} bytes" in err
 
 
 def test_a_fifo_named_like_a_plugin_is_refused_at_once(sph2d, coarse_case, tmp_path):
     folder = tmp_path / "plugins"
     folder.mkdir()
     fifo = folder / "x.so"
-    os.mkfifo(fifo)
-    for args, env in [(["--plugin-path", str(folder)], None), ([], {"SPH2D_PLUGIN_PATH": str(folder)})]:
-        r = run(sph2d, "plugins", *args, env=env)  # used to wait for a writer for ever
-        assert r.returncode == 0, r.stderr
-        assert refused(r.stdout)[str(fifo)] == "not a regular file (a FIFO)"
-        r = run(sph2d, "run", str(coarse_case), "-o", str(tmp_path / "o.h5"), "--overwrite", "--quiet",
-                "--max-steps", "2", *args, env=env)
-        assert r.returncode == 0, r.stderr
-    case = with_kernel_file(coarse_case, tmp_path / "case.h5", str(fifo))
-    r = run(sph2d, "run", str(case), "-o", str(tmp_path / "o2.h5"), "--quiet")
-    assert r.returncode == 2, r.stderr
-    assert f"{case}: /plugins/kernel/file = '{fifo}': not a regular file (a FIFO)" in r.stderr
+    os.mkfifo(fifo)  # `sph2d plugins` and `run` used to wait for a writer for ever
+    why = "not a regular file (a FIFO)"
+    case, err = refused_from_every_path(sph2d, coarse_case, tmp_path, folder, fifo, lambda reason: reason == why)
+    assert f"{case}: /plugins/kernel/file = '{fifo}': {why}" in err
 
 
 def test_a_folder_named_like_a_plugin_is_refused(sph2d, coarse_case, tmp_path):

@@ -1,21 +1,14 @@
 """Reliability: damaged case files neither crash nor hang sph2d (docs/validation.md, "Reliability")."""
 
 import subprocess
-import sys
 
 import pytest
 
 from sphval import mutate
 
+from runs import build_case, read_output
 
-def _build(tmp_path, case, *sets):
-    path = tmp_path / f"{case}.h5"
-    args = [sys.executable, "-m", "sphval", "build", case, "--resolution", "coarse", "-o", str(path)]
-    for s in sets:
-        args += ["--set", s]
-    r = subprocess.run(args, capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr
-    return path
+
 
 
 def test_mutants_are_repeatable():
@@ -36,7 +29,7 @@ def test_mutants_are_repeatable():
 def test_damaged_case_files_end_with_exit_0_2_or_3(sph2d, tmp_path, case, sets, count):
     """A fixed seed, mutants of five kinds; each run ends within its limit with exit 0 (the
     damage hit bytes nothing reads), 2 (refused) or 3 (unstable): never a signal or a hang."""
-    path = _build(tmp_path, case, *sets)
+    path = build_case(tmp_path, case, *sets)
     summary = mutate.check(str(path), count=count, seed=17, workers=2, timeout=60, keep=str(tmp_path / "failed"))
     assert not summary.failures, summary.text()
     table = summary.table()
@@ -44,28 +37,6 @@ def test_damaged_case_files_end_with_exit_0_2_or_3(sph2d, tmp_path, case, sets, 
     assert table.get("exit 2", 0) >= 0.7 * count, summary.text()
 
 
-def _frames(path):
-    """Every frame of an output file, read whole: {name: (time, step, {field: array})}."""
-    import h5py
-
-    out = {}
-    with h5py.File(path, "r") as f:
-        for name in sorted(f["frames"]):
-            g = f["frames"][name]
-            out[name] = (float(g.attrs["time"]), int(g.attrs["step"]),
-                         {k: g[k][...] for k in ("x", "y", "vx", "vy", "rho", "p", "kind")})
-        series = {f"{grp}/{k}": f["series"][grp][k][...] for grp in ("diagnostics", "probes", "bodies")
-                  for k in f["series"][grp] if k != "name" and f["series"][grp][k].ndim >= 1}
-    return out, series
-
-
-@pytest.mark.parametrize("case,sets,n_kills", [
-    ("hydrostatic", ("t_end=4", "average_from=0.1", "output_interval=0.05"), 20),
-    # a free body, an impulse contact law and the Verlet scheme, whose saved state is n - 1
-    ("cylinder_in_tank", ("water=1", "t_end_wet=0.3", "integrator=verlet", "output_interval=0.01"), 4),
-    # a free body and its outline's pressure integral, symplectic
-    ("wedge_free_fall", ("t_end=0.02", "output_interval=0.001", "breadth_over_dx=60"), 4),
-])
 def test_kill_9_then_resume_gives_the_same_run_bit_for_bit(sph2d, tmp_path, case, sets, n_kills):
     """One run killed with SIGKILL at random moments (20 times for the tank), resumed after
     each kill: after every kill the file opens and holds every frame completed before it,
@@ -78,13 +49,13 @@ def test_kill_9_then_resume_gives_the_same_run_bit_for_bit(sph2d, tmp_path, case
 
     import numpy as np
 
-    path = _build(tmp_path, case, *sets)
+    path = build_case(tmp_path, case, *sets)
     env = dict(os.environ, OMP_WAIT_POLICY="passive")
     ref = tmp_path / "ref.h5"
     r = subprocess.run([sph2d, "run", str(path), "-o", str(ref), "--quiet", "--threads", "2"],
                        capture_output=True, text=True, timeout=300, env=env)
     assert r.returncode == 0, r.stderr
-    ref_frames, ref_series = _frames(ref)
+    ref_frames, ref_series = read_output(ref)[:2]
     assert not (tmp_path / "ref.restart.h5").exists()  # a completed run leaves none
 
     out, restart = tmp_path / "out.h5", tmp_path / "out.restart.h5"
@@ -105,7 +76,7 @@ def test_kill_9_then_resume_gives_the_same_run_bit_for_bit(sph2d, tmp_path, case
         if p.returncode == 0:
             break
         assert p.returncode == -signal.SIGKILL, err
-        frames, _ = _frames(out)  # opens; every frame in it reads whole
+        frames, _ = read_output(out)[:2]  # opens; every frame in it reads whole
         for name, (t, step, fields) in frames.items():
             rt, rstep, rfields = ref_frames[name]
             assert (t, step) == (rt, rstep)
@@ -113,7 +84,7 @@ def test_kill_9_then_resume_gives_the_same_run_bit_for_bit(sph2d, tmp_path, case
         seen_frames = max(seen_frames, len(frames))
         cmd = [sph2d, "run", "--resume", str(out), "--quiet", "--threads", str(rng.choice((1, 2)))]
     assert kills == n_kills
-    frames, series = _frames(out)
+    frames, series = read_output(out)[:2]
     assert sorted(frames) == sorted(ref_frames)
     for name, (t, step, fields) in frames.items():
         assert (t, step) == ref_frames[name][:2]
@@ -140,7 +111,7 @@ def io_fault(build_dir):
 def test_a_read_only_output_folder_is_exit_1_with_the_path_and_reason(sph2d, tmp_path, io_fault):
     import os
 
-    path = _build(tmp_path, "hydrostatic", "t_end=0.02", "average_from=0.01")
+    path = build_case(tmp_path, "hydrostatic", "t_end=0.02", "average_from=0.01")
     ro = tmp_path / "ro"
     ro.mkdir()
     env = dict(os.environ, LD_PRELOAD=io_fault, SPH2D_FAULT_READONLY=str(ro))
@@ -160,12 +131,12 @@ def test_a_full_disk_is_exit_1_the_frames_stay_readable_and_the_run_resumes(sph2
 
     import numpy as np
 
-    path = _build(tmp_path, "hydrostatic", "t_end=1", "average_from=0.1", "output_interval=0.05")
+    path = build_case(tmp_path, "hydrostatic", "t_end=1", "average_from=0.1", "output_interval=0.05")
     ref = tmp_path / "ref.h5"
     r = subprocess.run([sph2d, "run", str(path), "-o", str(ref), "--quiet", "--no-restart"],
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
-    ref_frames, ref_series = _frames(ref)
+    ref_frames, ref_series = read_output(ref)[:2]
     total = ref.stat().st_size * 3  # the output, its restart file and their rewrites
     resumed = 0
     for k, budget in enumerate(np.linspace(2e4, total, 12).astype(int)):
@@ -179,7 +150,7 @@ def test_a_full_disk_is_exit_1_the_frames_stay_readable_and_the_run_resumes(sph2
         assert "No space left on device" in r.stderr and str(tmp_path) in r.stderr, r.stderr
         if not out.exists():
             continue  # it could not even be created: nothing to read
-        frames, _ = _frames(out)
+        frames, _ = read_output(out)[:2]
         for name, (t, step, fields) in frames.items():
             assert (t, step) == ref_frames[name][:2]
             assert all(np.array_equal(v, ref_frames[name][2][f]) for f, v in fields.items())
@@ -187,7 +158,7 @@ def test_a_full_disk_is_exit_1_the_frames_stay_readable_and_the_run_resumes(sph2
             r = subprocess.run([sph2d, "run", "--resume", str(out), "--quiet"], capture_output=True,
                                text=True, timeout=300)
             assert r.returncode == 0, r.stderr
-            frames, series = _frames(out)
+            frames, series = read_output(out)[:2]
             assert sorted(frames) == sorted(ref_frames)
             assert all(np.array_equal(frames[n][2]["x"], ref_frames[n][2]["x"]) for n in frames)
             assert all(np.array_equal(v, ref_series[s], equal_nan=v.dtype.kind == "f")
@@ -207,7 +178,7 @@ def test_valgrind_finds_no_error_in_a_coarse_run(sph2d, tmp_path):
         pytest.skip("this build runs under ASan, which valgrind cannot run (ASan checks the same)")
     valgrind = shutil.which("valgrind")
     assert valgrind, "valgrind is missing: `make deps` installs it"
-    path = _build(tmp_path, "hydrostatic", "t_end=0.01", "average_from=0.005")
+    path = build_case(tmp_path, "hydrostatic", "t_end=0.01", "average_from=0.005")
     r = subprocess.run([valgrind, "--error-exitcode=9", "--leak-check=full",
                         "--errors-for-leak-kinds=definite,indirect", sph2d, "run", str(path), "-o",
                         str(tmp_path / "out.h5"), "--quiet", "--threads", "2"],
@@ -226,7 +197,7 @@ def test_converting_damaged_format_1_files_never_crashes_or_hangs_sph2d(sph2d, t
 
     import h5py
 
-    path = _build(tmp_path, "hydrostatic", "t_end=0.01", "average_from=0.005")
+    path = build_case(tmp_path, "hydrostatic", "t_end=0.01", "average_from=0.005")
     old = tmp_path / "format1.h5"
     with h5py.File(path, "r") as src, h5py.File(old, "w") as dst:  # h5py's defaults: format 1
         for g in src:

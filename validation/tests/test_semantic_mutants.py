@@ -4,13 +4,14 @@
 import pathlib
 import random
 import subprocess
-import sys
 
 import h5py
 import numpy as np
 import pytest
 
 from sphval import semantic
+
+from runs import build_case
 
 # The dry cylinder set up to meet the tank's wall within a short run: released 1.5 cm from it,
 # moving towards it (contact from t = 0.021 s to the end, 0.03 s)
@@ -30,13 +31,7 @@ def built(tmp_path_factory, sph2d):
     folder = tmp_path_factory.mktemp("semantic-cases")
     out = {}
     for name, (case, sets) in CASES.items():
-        path = folder / f"{name}.h5"
-        args = [sys.executable, "-m", "sphval", "build", case, "--resolution", "coarse", "-o", str(path)]
-        for s in sets:
-            args += ["--set", s]
-        r = subprocess.run(args, capture_output=True, text=True, timeout=300)
-        assert r.returncode == 0, r.stderr
-        out[name] = path
+        out[name] = build_case(folder, case, *sets, name=f"{name}.h5")
     return out
 
 

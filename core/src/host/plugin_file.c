@@ -23,6 +23,7 @@
 #include <unistd.h>
 
 #include "plugin_file.h"
+#include "log.h"
 
 /* The ELF machine of this build, to refuse another machine's object with a reason of our
  * own (dlopen's is "wrong ELF class" or "invalid ELF header").  A build for a machine not
@@ -69,17 +70,6 @@ static const char *machine_name(unsigned m)
     }
 }
 #endif
-
-static const char *file_type(mode_t m)
-{
-    return S_ISDIR(m)    ? "a directory"
-           : S_ISFIFO(m) ? "a FIFO"
-           : S_ISCHR(m)  ? "a character device"
-           : S_ISBLK(m)  ? "a block device"
-           : S_ISSOCK(m) ? "a socket"
-           : S_ISLNK(m)  ? "a symbolic link"
-                         : "of an unknown type";
-}
 
 /* "not a loadable shared object: <reason>" into why; returns 1. */
 __attribute__((format(printf, 3, 4))) static int bad(char *why, size_t len, const char *fmt, ...)
@@ -239,7 +229,7 @@ int sph2d_plugin_file_open(const char *path, char *why, size_t len)
         return -1;
     }
     if (!S_ISREG(st.st_mode)) {
-        snprintf(why, len, "not a regular file (%s)", file_type(st.st_mode));
+        snprintf(why, len, "not a regular file (%s)", sph2d_file_kind(st.st_mode));
         return -1;
     }
     /* O_NONBLOCK: should the name have become a FIFO since, the open does not wait for a
@@ -255,7 +245,7 @@ int sph2d_plugin_file_open(const char *path, char *why, size_t len)
         return -1;
     }
     if (!S_ISREG(st.st_mode)) {
-        snprintf(why, len, "not a regular file (%s)", file_type(st.st_mode));
+        snprintf(why, len, "not a regular file (%s)", sph2d_file_kind(st.st_mode));
         close(fd);
         return -1;
     }

@@ -11,17 +11,7 @@
 #include <unistd.h>
 
 #include "file_replace.h"
-
-static const char *file_kind(mode_t m)
-{
-    return S_ISDIR(m)    ? "a folder"
-           : S_ISFIFO(m) ? "a FIFO"
-           : S_ISCHR(m)  ? "a character device"
-           : S_ISBLK(m)  ? "a block device"
-           : S_ISSOCK(m) ? "a socket"
-           : S_ISLNK(m)  ? "a symbolic link"
-                         : "not a regular file";
-}
+#include "log.h"
 
 /* path with its folder's links resolved, and its own when it exists; NULL with err set. */
 static char *resolve(const char *path, sph2d_error *err)
@@ -93,7 +83,7 @@ int sph2d_replace_check(const char *path, const char *const *keep, size_t n_keep
                                : sph2d_error_set(err, SPH2D_ERR_IO, "%s: %s", path, strerror(errno));
     if (!S_ISREG(st.st_mode))
         return sph2d_error_set(err, SPH2D_ERR_INPUT, "%s is %s: sph2d replaces only regular files",
-                               path, file_kind(st.st_mode));
+                               path, sph2d_file_kind(st.st_mode));
     return not_kept(path, &st, keep, n_keep, err);
 }
 
