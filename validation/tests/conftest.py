@@ -38,3 +38,12 @@ def sph2d(build_dir) -> str:
     if not exe.exists():
         pytest.fail(f"{exe} is missing: run `make` first")
     return str(exe)
+
+
+@pytest.fixture(scope="session")
+def io_fault(build_dir) -> str:
+    """The LD_PRELOAD object that makes writes fail on request (core/tests/preload/io_fault.c)."""
+    so = build_dir / "tests" / "preload" / "io_fault.so"
+    if not so.exists():
+        pytest.fail(f"{so} is missing: run `make test-py`, which builds it")
+    return str(so)

@@ -4,6 +4,8 @@ whole (importable from the tests: pytest puts this folder on sys.path)."""
 import subprocess
 import sys
 
+import numpy as np
+
 
 def build_case(folder, case, *sets, name=None, resolution="coarse"):
     """`sphval build CASE --resolution R --set S ...` into folder/name (CASE.h5 by default);
@@ -30,3 +32,18 @@ def read_output(path):
                   for k in f["series"][grp] if k != "name" and f["series"][grp][k].ndim >= 1}
         status = f.attrs["status"]
     return frames, series, status.decode() if isinstance(status, bytes) else str(status)
+
+
+def assert_same_run(a, b):
+    """Two read_output results hold the same frames and series, bit for bit."""
+    fa, sa, _ = a
+    fb, sb, _ = b
+    assert sorted(fa) == sorted(fb)
+    for name, (t, step, fields) in fa.items():
+        assert (t, step) == fb[name][:2], name
+        for k, v in fields.items():
+            assert np.array_equal(v, fb[name][2][k]), (name, k)
+    assert sorted(sa) == sorted(sb)
+    for k, v in sa.items():
+        assert v.shape == sb[k].shape, k
+        assert np.array_equal(v, sb[k], equal_nan=v.dtype.kind == "f"), k

@@ -11,23 +11,9 @@ import time
 import numpy as np
 import pytest
 
-from runs import build_case, read_output
+from runs import assert_same_run, build_case, read_output
 
 
-
-
-def _same_run(a, b):
-    fa, sa, _ = a
-    fb, sb, _ = b
-    assert sorted(fa) == sorted(fb)
-    for name, (t, step, fields) in fa.items():
-        assert (t, step) == fb[name][:2], name
-        for k, v in fields.items():
-            assert np.array_equal(v, fb[name][2][k]), (name, k)
-    assert sorted(sa) == sorted(sb)
-    for k, v in sa.items():
-        assert v.shape == sb[k].shape, k
-        assert np.array_equal(v, sb[k], equal_nan=v.dtype.kind == "f"), k
 
 
 def _run(sph2d, *args, timeout=300, env=None):
@@ -76,7 +62,7 @@ def test_a_second_run_never_touches_an_output_another_run_writes(sph2d, tank, tm
     assert a.wait(timeout=300) == 0, a.stderr.read()
     result = read_output(out)
     assert result[2] == "completed"
-    _same_run(result, read_output(ref))
+    assert_same_run(result, read_output(ref))
     assert _leftovers(tmp_path) == []
 
 
@@ -138,14 +124,6 @@ def test_overwrite_replaces_only_regular_files(sph2d, tank, tmp_path):
         after = os.lstat(target)
         assert (after.st_mode, after.st_ino) == (before.st_mode, before.st_ino), target
     assert _leftovers(tmp_path) == []
-
-
-@pytest.fixture(scope="module")
-def io_fault(build_dir):
-    so = build_dir / "tests" / "preload" / "io_fault.so"
-    if not so.exists():
-        pytest.fail(f"{so} is missing: run `make test-py`, which builds it")
-    return str(so)
 
 
 def test_a_failed_overwrite_leaves_the_completed_output_as_it_was(sph2d, tank, tmp_path, io_fault):
@@ -216,5 +194,5 @@ def test_sigint_or_sigterm_then_resume_gives_the_same_run_bit_for_bit(sph2d, tmp
             assert all(np.array_equal(v, ref_run[0][name][2][k]) for k, v in fields.items()), name
         cmd = [sph2d, "run", "--resume", str(out), "--quiet", "--threads", str(rng.choice((1, 2)))]
     assert stops == n_stops
-    _same_run(read_output(out), ref_run)
+    assert_same_run(read_output(out), ref_run)
     assert not restart.exists()

@@ -6,7 +6,7 @@ import pytest
 
 from sphval import mutate
 
-from runs import build_case, read_output
+from runs import assert_same_run, build_case, read_output
 
 
 
@@ -55,7 +55,7 @@ def test_kill_9_then_resume_gives_the_same_run_bit_for_bit(sph2d, tmp_path, case
     r = subprocess.run([sph2d, "run", str(path), "-o", str(ref), "--quiet", "--threads", "2"],
                        capture_output=True, text=True, timeout=300, env=env)
     assert r.returncode == 0, r.stderr
-    ref_frames, ref_series = read_output(ref)[:2]
+    ref_frames = read_output(ref)[0]
     assert not (tmp_path / "ref.restart.h5").exists()  # a completed run leaves none
 
     out, restart = tmp_path / "out.h5", tmp_path / "out.restart.h5"
@@ -84,28 +84,11 @@ def test_kill_9_then_resume_gives_the_same_run_bit_for_bit(sph2d, tmp_path, case
         seen_frames = max(seen_frames, len(frames))
         cmd = [sph2d, "run", "--resume", str(out), "--quiet", "--threads", str(rng.choice((1, 2)))]
     assert kills == n_kills
-    frames, series = read_output(out)[:2]
-    assert sorted(frames) == sorted(ref_frames)
-    for name, (t, step, fields) in frames.items():
-        assert (t, step) == ref_frames[name][:2]
-        for k, v in fields.items():
-            assert np.array_equal(v, ref_frames[name][2][k]), (name, k)
-    assert sorted(series) == sorted(ref_series)
-    for k, v in series.items():
-        assert v.shape == ref_series[k].shape, k
-        assert np.array_equal(v, ref_series[k], equal_nan=v.dtype.kind == "f"), k
+    assert_same_run(read_output(out), read_output(ref))
     assert not restart.exists()
     # a completed run is not resumed again
     r = subprocess.run([sph2d, "run", "--resume", str(out), "--quiet"], capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "completed: nothing to resume" in r.stderr, r.stderr
-
-
-@pytest.fixture(scope="module")
-def io_fault(build_dir):
-    so = build_dir / "tests" / "preload" / "io_fault.so"
-    if not so.exists():
-        pytest.fail(f"{so} is missing: run `make test-py`, which builds it")
-    return str(so)
 
 
 def test_a_read_only_output_folder_is_exit_1_with_the_path_and_reason(sph2d, tmp_path, io_fault):
