@@ -37,6 +37,13 @@ def test_damaged_case_files_end_with_exit_0_2_or_3(sph2d, tmp_path, case, sets, 
     assert table.get("exit 2", 0) >= 0.7 * count, summary.text()
 
 
+@pytest.mark.parametrize("case,sets,n_kills", [
+    ("hydrostatic", ("t_end=4", "average_from=0.1", "output_interval=0.05"), 20),
+    # a free body, an impulse contact law and the Verlet scheme, whose saved state is n - 1
+    ("cylinder_in_tank", ("water=1", "t_end_wet=0.3", "integrator=verlet", "output_interval=0.01"), 4),
+    # a free body and its outline's pressure integral, symplectic
+    ("wedge_free_fall", ("t_end=0.02", "output_interval=0.001", "breadth_over_dx=60"), 4),
+])
 def test_kill_9_then_resume_gives_the_same_run_bit_for_bit(sph2d, tmp_path, case, sets, n_kills):
     """One run killed with SIGKILL at random moments (20 times for the tank), resumed after
     each kill: after every kill the file opens and holds every frame completed before it,
