@@ -337,14 +337,16 @@ int sph2d_plugin_folders_check(const char *label, const char *folders, sph2d_err
 size_t sph2d_registry_count(const sph2d_registry *r);
 /* 1 when a load ran out of memory, so that a plugin may be missing from the registry. */
 int sph2d_registry_incomplete(const sph2d_registry *r);
-/* Plugin i, and the file it came from. */
-const sph2d_plugin_info *sph2d_registry_get(const sph2d_registry *r, size_t i, const char **file);
+/* Plugin i's descriptor (checked at load: its function table, ->functions, is of its kind and
+ * of at least ABI 2.0's size), and the file it came from. */
+const sph2d_plugin_descriptor *sph2d_registry_get(const sph2d_registry *r, size_t i,
+                                                  const char **file);
 size_t sph2d_registry_refused_count(const sph2d_registry *r);
 /* Refusal i: the reason, and the file. */
 const char *sph2d_registry_refused(const sph2d_registry *r, size_t i, const char **file);
-/* The plugin of that kind and id, or NULL. */
-const sph2d_plugin_info *sph2d_registry_find(const sph2d_registry *r, int kind, const char *id,
-                                             const char **file);
+/* The descriptor of the plugin of that kind and id, or NULL. */
+const sph2d_plugin_descriptor *sph2d_registry_find(const sph2d_registry *r, int kind,
+                                                   const char *id, const char **file);
 const char *sph2d_kind_name(int kind); /* "kernel", "eos", "rheology", "contact", "?" */
 
 /* A created plugin instance: descriptor, state and the host table given to it. */
@@ -355,7 +357,14 @@ typedef struct sph2d_instance sph2d_instance;
 int sph2d_instance_create(sph2d_registry *r, int kind, const sph2d_plugin_choice *choice,
                           const char *where, sph2d_instance **out, sph2d_error *err);
 void sph2d_instance_free(sph2d_instance *inst);
-const sph2d_plugin_info *sph2d_instance_info(const sph2d_instance *inst);
+const sph2d_plugin_descriptor *sph2d_instance_descriptor(const sph2d_instance *inst);
+/* Its kind's function table (descriptor->functions: a sph2d_kernel_functions for a kernel,
+ * and so on). */
+const void *sph2d_instance_functions(const sph2d_instance *inst);
+/* The instance's extension of id `id` (plugin.h, SPH2D_EXT_*), asked for once after create()
+ * and checked then (its struct_size at least ABI 2.0's, its major version 2), or NULL when
+ * the instance has none of that id or the host does not know the id. */
+const void *sph2d_instance_extension(const sph2d_instance *inst, const char *id);
 void *sph2d_instance_state(const sph2d_instance *inst);
 const char *sph2d_instance_file(const sph2d_instance *inst);
 const sph2d_paramset *sph2d_instance_params(const sph2d_instance *inst);

@@ -14,8 +14,9 @@ static int call_law(sph2d_sim *s, uint32_t stage, sph2d_error *err)
     sph2d_contacts *ct = &s->ct;
     for (size_t i = 0; i < ct->n; i++) {
         const sph2d_contact_pair *c = &ct->pairs[i];
-        ct->out[i] = (sph2d_contact_response){0, 0, c->a.vx, c->a.vy, c->a.omega, c->b.vx, c->b.vy,
-                                              c->b.omega, 0, 0, 0, 0, 0, 0, 0};
+        ct->out[i] = (sph2d_contact_response){SPH2D_HEADER(sph2d_contact_response), 0, 0,
+                                              c->a->vx, c->a->vy, c->a->omega, c->b->vx,
+                                              c->b->vy, c->b->omega, 0, 0, 0, 0, 0, 0, 0};
     }
     sph2d_contact_batch batch = {SPH2D_HEADER(sph2d_contact_batch), ct->n,
                                  sizeof(sph2d_contact_pair), sizeof(sph2d_contact_response),
@@ -28,8 +29,8 @@ static int call_law(sph2d_sim *s, uint32_t stage, sph2d_error *err)
         sph2d_instance_fail(s->contact, rc, "respond", &pe);
         return sph2d_error_set(err, SPH2D_ERR_UNSTABLE,
                                "contact law failed at step %lld, t = %.9g s, body %d (%s): %s",
-                               (long long)s->step, s->time, (int)c->a.body,
-                               s->bodies[c->a.body].def.name ? s->bodies[c->a.body].def.name
+                               (long long)s->step, s->time, (int)c->a->body,
+                               s->bodies[c->a->body].def.name ? s->bodies[c->a->body].def.name
                                                              : "unnamed",
                                pe.message);
     }
@@ -39,14 +40,14 @@ static int call_law(sph2d_sim *s, uint32_t stage, sph2d_error *err)
                             o->sx_a, o->sy_a, o->sx_b, o->sy_b, o->fx, o->fy, o->torque};
         for (size_t q = 0; q < sizeof v / sizeof v[0]; q++)
             if (!isfinite(v[q])) {
-                int32_t a = ct->pairs[i].a.body;
+                int32_t a = ct->pairs[i].a->body;
                 return sph2d_error_set(err, SPH2D_ERR_UNSTABLE,
                                        "contact law '%s' returned a non-finite response at step "
                                        "%lld, t = %.9g s, for body %d (%s) against %s %d",
                                        ct->id, (long long)s->step, s->time, (int)a,
                                        s->bodies[a].def.name ? s->bodies[a].def.name : "unnamed",
-                                       ct->pairs[i].b.body < 0 ? "the wall" : "body",
-                                       (int)ct->pairs[i].b.body);
+                                       ct->pairs[i].b->body < 0 ? "the wall" : "body",
+                                       (int)ct->pairs[i].b->body);
             }
     }
     return SPH2D_OK;
@@ -125,7 +126,7 @@ int sph2d_contacts_impulse(sph2d_sim *s, sph2d_error *err)
         const sph2d_contact_response *o = &ct->out[i];
         if (!o->active)
             continue;
-        const sph2d_contact_side *sd[2] = {&c->a, &c->b};
+        const sph2d_contact_side *sd[2] = {c->a, c->b};
         const double v[2][5] = {{o->vx_a, o->vy_a, o->omega_a, o->sx_a, o->sy_a},
                                 {o->vx_b, o->vy_b, o->omega_b, o->sx_b, o->sy_b}};
         for (int q = 0; q < 2; q++) {
@@ -161,7 +162,7 @@ int sph2d_contacts_force(sph2d_sim *s, uint32_t stage, sph2d_error *err)
         const sph2d_contact_response *o = &ct->out[i];
         if (!o->active)
             continue;
-        const sph2d_contact_side *sd[2] = {&c->a, &c->b};
+        const sph2d_contact_side *sd[2] = {c->a, c->b};
         for (int q = 0; q < 2; q++) {
             if (!sd[q]->movable)
                 continue;
@@ -175,10 +176,10 @@ int sph2d_contacts_force(sph2d_sim *s, uint32_t stage, sph2d_error *err)
         }
         /* its power on the two sides: F . (u_a(p) - u_b(p)) + C (omega_a - omega_b) */
         double uax, uay, ubx, uby;
-        sph2d_contact_point_velocity(&c->a, c->px, c->py, &uax, &uay);
-        sph2d_contact_point_velocity(&c->b, c->px, c->py, &ubx, &uby);
+        sph2d_contact_point_velocity(c->a, c->px, c->py, &uax, &uay);
+        sph2d_contact_point_velocity(c->b, c->px, c->py, &ubx, &uby);
         s->contact_power += o->fx * (uax - ubx) + o->fy * (uay - uby) +
-                            o->torque * (c->a.omega - c->b.omega);
+                            o->torque * (c->a->omega - c->b->omega);
     }
     return SPH2D_OK;
 }

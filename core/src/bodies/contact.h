@@ -25,12 +25,13 @@ typedef struct sph2d_contact_index {
 } sph2d_contact_index;
 
 typedef struct sph2d_contacts {
-    const sph2d_contact_plugin *law; /* NULL: no contact law in the case */
+    const sph2d_contact_functions *law; /* NULL: no contact law in the case */
     void *state;                     /* the law's instance state */
     const char *id;                  /* the law's id, for messages */
     sph2d_contact_index ix;
     size_t n, cap;                   /* pairs found by the last detection */
-    sph2d_contact_pair *pairs;
+    sph2d_contact_pair *pairs;       /* pair i's a and b point at sides[2 i], sides[2 i + 1] */
+    sph2d_contact_side *sides;       /* 2 cap */
     sph2d_contact_response *out;
     double *ox, *oy;                 /* scratch: one outline in world coordinates */
     size_t ocap;

@@ -63,9 +63,9 @@ int sph2d_contacts_init(sph2d_sim *s, sph2d_error *err)
     memset(ct, 0, sizeof *ct);
     if (s->contact == NULL)
         return SPH2D_OK;
-    ct->law = (const sph2d_contact_plugin *)sph2d_instance_info(s->contact);
+    ct->law = sph2d_instance_functions(s->contact);
     ct->state = sph2d_instance_state(s->contact);
-    ct->id = ct->law->info.id;
+    ct->id = sph2d_instance_descriptor(s->contact)->id;
     for (size_t k = 0; k < s->n_bodies; k++) {
         const sph2d_body *d = &s->bodies[k].def;
         if (d->motion == SPH2D_BODY_FREE && d->n_outline < 3)
@@ -136,7 +136,7 @@ void sph2d_contacts_free(sph2d_sim *s)
     }
     free(ix->su), free(ix->sv), free(ix->n_shell), free(ix->outline_reach);
     free(ix->wx), free(ix->wy), free(ix->start), free(ix->idx);
-    free(ct->pairs), free(ct->out), free(ct->ox), free(ct->oy), free(ct->cand);
+    free(ct->pairs), free(ct->sides), free(ct->out), free(ct->ox), free(ct->oy), free(ct->cand);
     memset(ct, 0, sizeof *ct);
 }
 
@@ -191,7 +191,9 @@ static void side_of_body(const sph2d_sim *s, int32_t k, sph2d_contact_side *sd)
     const sph2d_rbody *b = &s->bodies[k];
     const sph2d_body *d = &b->def;
     int movable = d->motion == SPH2D_BODY_FREE;
-    *sd = (sph2d_contact_side){k, (uint32_t)movable, b->gx, b->gy, b->vx, b->vy, b->omega,
+    /* material 0: the case has one material today */
+    *sd = (sph2d_contact_side){SPH2D_HEADER(sph2d_contact_side), k, (uint32_t)movable, 0, 0,
+                               b->gx, b->gy, b->vx, b->vy, b->omega,
                                movable ? 1.0 / d->mass : 0.0,
                                movable && !(d->fixed & SPH2D_DOF_ROTATION) ? 1.0 / d->inertia : 0.0,
                                0.0, 0.0, 0.0};
@@ -284,17 +286,27 @@ static int push_pair(sph2d_sim *s, int32_t a, int32_t other, sph2d_error *err)
         sph2d_contact_response *o = realloc(ct->out, cap * sizeof *o);
         if (o)
             ct->out = o;
-        if (!p || !o)
+        sph2d_contact_side *sd = realloc(ct->sides, 2 * cap * sizeof *sd);
+        if (sd) { /* the pairs found so far point into the sides: again, where they moved */
+            ct->sides = sd;
+            for (size_t i = 0; i < ct->n; i++)
+                ct->pairs[i].a = &sd[2 * i], ct->pairs[i].b = &sd[2 * i + 1];
+        }
+        if (!p || !o || !sd)
             return sph2d_error_set(err, SPH2D_ERR_NOMEM, "out of memory in the contact search");
         ct->cap = cap;
     }
-    sph2d_contact_pair *c = &ct->pairs[ct->n++];
-    c->px = px / np, c->py = py / np, c->nx = nx, c->ny = ny, c->gap = gap;
-    side_of_body(s, a, &c->a);
+    size_t i = ct->n++;
+    sph2d_contact_pair *c = &ct->pairs[i];
+    sph2d_contact_side *sa = &ct->sides[2 * i], *sb = &ct->sides[2 * i + 1];
+    *c = (sph2d_contact_pair){SPH2D_HEADER(sph2d_contact_pair), px / np, py / np, nx, ny, gap,
+                              sa, sb};
+    side_of_body(s, a, sa);
     if (other >= 0)
-        side_of_body(s, other, &c->b);
-    else
-        c->b = (sph2d_contact_side){SPH2D_CONTACT_WALL, 0, c->px, c->py, 0, 0, 0, 0, 0, 0, 0, 0};
+        side_of_body(s, other, sb);
+    else /* the walls' material: 0, that of every particle today */
+        *sb = (sph2d_contact_side){SPH2D_HEADER(sph2d_contact_side), SPH2D_CONTACT_WALL, 0, 0, 0,
+                                   c->px, c->py, 0, 0, 0, 0, 0, 0, 0, 0};
     return SPH2D_OK;
 }
 

@@ -7,9 +7,22 @@
 #include "sph2d/sph2d.h"
 #include "log.h"
 
+/* The extensions the host asks an instance for after create(), with the size of each at
+ * ABI 2.0 (plugin.h, SPH2D_EXT_*). */
+static const struct known_ext {
+    const char *id;
+    size_t min_size;
+} known_ext[] = {
+    {SPH2D_EXT_EOS_INTERNAL_ENERGY, SPH2D_EOS_INTERNAL_ENERGY_EXT_SIZE_2_0},
+    {SPH2D_EXT_RHEOLOGY_STRESS, SPH2D_RHEOLOGY_STRESS_EXT_SIZE_2_0},
+    {SPH2D_EXT_RHEOLOGY_ARTIFICIAL_STRESS, SPH2D_RHEOLOGY_ARTIFICIAL_STRESS_EXT_SIZE_2_0},
+};
+#define N_KNOWN_EXT (sizeof known_ext / sizeof known_ext[0])
+
 struct sph2d_instance {
-    const sph2d_plugin_info *info;
+    const sph2d_plugin_descriptor *info;
     void *state;
+    const void *ext[N_KNOWN_EXT]; /* known_ext's tables the instance gave, checked; or NULL */
     char *file;
     sph2d_host host;
     sph2d_paramset *given;     /* the case's values */
@@ -135,6 +148,39 @@ static void host_error(void *ctx, int status, const char *message)
     pthread_mutex_unlock(&in->lock);
 }
 
+/* ABI 2.0 defines no host extension (plugin.h, sph2d_host.get_extension). */
+static const void *host_get_extension(void *ctx, const char *id)
+{
+    (void)ctx;
+    (void)id;
+    return NULL;
+}
+
+/* Asks a new instance for each extension the host knows, and checks what it gives: a table
+ * smaller than its layout at ABI 2.0, or of another major version, is refused naming the
+ * extension, the field and its value. */
+static int fetch_extensions(sph2d_instance *in, const char *file, sph2d_error *err)
+{
+    if (in->info->get_extension == NULL)
+        return SPH2D_OK;
+    for (size_t k = 0; k < N_KNOWN_EXT; k++) {
+        const uint32_t *t = in->info->get_extension(in->state, known_ext[k].id);
+        if (t == NULL)
+            continue;
+        if (t[0] < known_ext[k].min_size)
+            return sph2d_error_set(err, SPH2D_ERR_PLUGIN, "%s from %s: extension '%s': "
+                                   "struct_size %u is smaller than ABI 2.0's (%zu bytes)",
+                                   in->where, file, known_ext[k].id, t[0], known_ext[k].min_size);
+        if (SPH2D_ABI_MAJOR_OF(t[1]) != SPH2D_ABI_MAJOR)
+            return sph2d_error_set(err, SPH2D_ERR_PLUGIN, "%s from %s: extension '%s': "
+                                   "abi_version %u.%u, this host speaks ABI %u.%u", in->where,
+                                   file, known_ext[k].id, SPH2D_ABI_MAJOR_OF(t[1]),
+                                   SPH2D_ABI_MINOR_OF(t[1]), SPH2D_ABI_MAJOR, SPH2D_ABI_MINOR);
+        in->ext[k] = t;
+    }
+    return SPH2D_OK;
+}
+
 void sph2d_instance_free(sph2d_instance *in)
 {
     if (in == NULL)
@@ -179,12 +225,12 @@ int sph2d_instance_create(sph2d_registry *r, int kind, const sph2d_plugin_choice
             return rc;
     }
     const char *file = NULL;
-    const sph2d_plugin_info *info = sph2d_registry_find(r, kind, choice->id, &file);
+    const sph2d_plugin_descriptor *info = sph2d_registry_find(r, kind, choice->id, &file);
     if (info == NULL) {
         char known[512] = "", fbuf[700], qbuf[200];
         size_t len = 0;
         for (size_t k = 0; k < sph2d_registry_count(r) && len + 2 < sizeof known; k++) {
-            const sph2d_plugin_info *p = sph2d_registry_get(r, k, NULL);
+            const sph2d_plugin_descriptor *p = sph2d_registry_get(r, k, NULL);
             if ((int)p->kind != kind)
                 continue;
             int w = snprintf(known + len, sizeof known - len, "%s%s", len ? ", " : "", p->id);
@@ -223,7 +269,7 @@ int sph2d_instance_create(sph2d_registry *r, int kind, const sph2d_plugin_choice
     in->effective = sph2d_paramset_create();
     snprintf(in->where, sizeof in->where, "%s", pwhere);
     sph2d_host h = {SPH2D_HEADER(sph2d_host), in,       host_param_double, host_param_int,
-                    host_param_string,        host_log, host_error};
+                    host_param_string,        host_log, host_error,      host_get_extension};
     in->host = h;
     if (in->file == NULL || in->given == NULL || in->effective == NULL) {
         sph2d_instance_free(in);
@@ -241,11 +287,24 @@ int sph2d_instance_create(sph2d_registry *r, int kind, const sph2d_plugin_choice
         return rc;
     }
     in->state = state;
+    if ((rc = fetch_extensions(in, file, err)) != SPH2D_OK) {
+        sph2d_instance_free(in);
+        return rc;
+    }
     *out = in;
     return SPH2D_OK;
 }
 
-const sph2d_plugin_info *sph2d_instance_info(const sph2d_instance *in) { return in->info; }
+const sph2d_plugin_descriptor *sph2d_instance_descriptor(const sph2d_instance *in) { return in->info; }
+const void *sph2d_instance_functions(const sph2d_instance *in) { return in->info->functions; }
+
+const void *sph2d_instance_extension(const sph2d_instance *in, const char *id)
+{
+    for (size_t k = 0; k < N_KNOWN_EXT; k++)
+        if (strcmp(known_ext[k].id, id) == 0)
+            return in->ext[k];
+    return NULL;
+}
 void *sph2d_instance_state(const sph2d_instance *in) { return in->state; }
 const char *sph2d_instance_file(const sph2d_instance *in) { return in->file; }
 const sph2d_paramset *sph2d_instance_params(const sph2d_instance *in) { return in->effective; }

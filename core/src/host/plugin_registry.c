@@ -15,7 +15,7 @@
 
 
 typedef struct loaded {
-    const sph2d_plugin_info *info;
+    const sph2d_plugin_descriptor *desc;
     size_t object; /* index into objects */
 } loaded;
 
@@ -109,21 +109,23 @@ static int refuse(sph2d_registry *r, const char *path, sph2d_error *err, const c
     return sph2d_error_set(err, SPH2D_ERR_PLUGIN, "%s: refused: %s", path, reason);
 }
 
-/* The size a kind's descriptor had in ABI 1.0, or 0 for an unknown kind. */
-static uint32_t min_size(uint32_t kind)
+/* The size of a kind's function table at ABI 2.0, or 0 for an unknown kind. */
+static size_t min_functions_size(uint32_t kind)
 {
     switch (kind) {
-    case SPH2D_KIND_KERNEL: return SPH2D_KERNEL_PLUGIN_SIZE_V1_0;
-    case SPH2D_KIND_EOS: return SPH2D_EOS_PLUGIN_SIZE_V1_0;
-    case SPH2D_KIND_RHEOLOGY: return SPH2D_RHEOLOGY_PLUGIN_SIZE_V1_0;
-    case SPH2D_KIND_CONTACT: return SPH2D_CONTACT_PLUGIN_SIZE_V1_1; /* 1.0's was never called */
+    case SPH2D_KIND_KERNEL: return SPH2D_KERNEL_FUNCTIONS_SIZE_2_0;
+    case SPH2D_KIND_EOS: return SPH2D_EOS_FUNCTIONS_SIZE_2_0;
+    case SPH2D_KIND_RHEOLOGY: return SPH2D_RHEOLOGY_FUNCTIONS_SIZE_2_0;
+    case SPH2D_KIND_CONTACT: return SPH2D_CONTACT_FUNCTIONS_SIZE_2_0;
     default: return 0;
     }
 }
 
-/* The kind-specific function pointers that must not be NULL; the name of the first
- * missing one, or NULL when all are there. */
-static const char *missing_call(const sph2d_plugin_info *p)
+/* The functions that must not be NULL (the descriptor's create and destroy, the kind's
+ * table); the name of the first missing one, or NULL when all are there.  A rheology's
+ * pair_terms may be NULL (a law may give only the per-particle stress extension, which the
+ * host learns after create()). */
+static const char *missing_call(const sph2d_plugin_descriptor *p)
 {
     if (p->create == NULL)
         return "create";
@@ -131,19 +133,19 @@ static const char *missing_call(const sph2d_plugin_info *p)
         return "destroy";
     switch (p->kind) {
     case SPH2D_KIND_KERNEL: {
-        const sph2d_kernel_plugin *k = (const sph2d_kernel_plugin *)p;
+        const sph2d_kernel_functions *k = p->functions;
         return !k->support ? "support" : !k->evaluate ? "evaluate" : NULL;
     }
     case SPH2D_KIND_EOS: {
-        const sph2d_eos_plugin *e = (const sph2d_eos_plugin *)p;
+        const sph2d_eos_functions *e = p->functions;
         return !e->reference ? "reference" : !e->pressure ? "pressure" : !e->density ? "density" : NULL;
     }
     case SPH2D_KIND_RHEOLOGY: {
-        const sph2d_rheology_plugin *h = (const sph2d_rheology_plugin *)p;
-        return !h->query ? "query" : (!h->pair_terms && !h->stress) ? "pair_terms or stress" : NULL;
+        const sph2d_rheology_functions *h = p->functions;
+        return !h->query ? "query" : NULL;
     }
     case SPH2D_KIND_CONTACT: {
-        const sph2d_contact_plugin *c = (const sph2d_contact_plugin *)p;
+        const sph2d_contact_functions *c = p->functions;
         return c->respond == NULL ? "respond" : NULL;
     }
     default: return NULL;
@@ -172,16 +174,16 @@ static int valid_param_name(const char *n)
 }
 
 /* Checks a plugin's parameter specs (plugin.h, sph2d_param_spec): each of a size at least
- * ABI 1.0's, a valid and unique name, a known type, and a default inside its own bounds (a
+ * ABI 2.0's, a valid and unique name, a known type, and a default inside its own bounds (a
  * required parameter has none to check). */
 static int check_specs(const char *kind, const char *id, const sph2d_param_spec *const *specs,
                        char *why, size_t len)
 {
     for (size_t k = 0; specs && specs[k]; k++) {
         const sph2d_param_spec *sp = specs[k];
-        if (sp->struct_size < SPH2D_PARAM_SPEC_SIZE_V1_0) {
-            snprintf(why, len, "%s '%s': parameter spec %zu has struct_size %u (ABI 1.0's is %u)",
-                     kind, id, k, sp->struct_size, SPH2D_PARAM_SPEC_SIZE_V1_0);
+        if (sp->struct_size < SPH2D_PARAM_SPEC_SIZE_2_0) {
+            snprintf(why, len, "%s '%s': parameter spec %zu has struct_size %u (ABI 2.0's is %zu)",
+                     kind, id, k, sp->struct_size, (size_t)SPH2D_PARAM_SPEC_SIZE_2_0);
             return 1;
         }
         if (!valid_param_name(sp->name)) {
@@ -221,61 +223,72 @@ static int check_specs(const char *kind, const char *id, const sph2d_param_spec 
     return 0;
 }
 
-/* Checks one descriptor; on refusal fills `why` and returns non-zero. */
-static int check_descriptor(const sph2d_registry *r, const sph2d_plugin_info *p, char *why,
+/* What a message says to the author of an object built for another major version. */
+#define REBUILD_HINT "rebuild it against plugin.h 2.0: docs/plugin-abi.md, Changes"
+
+/* Checks one descriptor and its function table; on refusal fills `why` and returns non-zero. */
+static int check_descriptor(const sph2d_registry *r, const sph2d_plugin_descriptor *p, char *why,
                             size_t len)
 {
     if (p == NULL) {
         snprintf(why, len, "NULL descriptor in the plugin list");
         return 1;
     }
-    if (p->struct_size < SPH2D_PLUGIN_INFO_SIZE_V1_0) {
-        snprintf(why, len, "descriptor struct too small (%u bytes, ABI 1.0 has %u)",
-                 p->struct_size, SPH2D_PLUGIN_INFO_SIZE_V1_0);
+    if (p->struct_size < SPH2D_PLUGIN_DESCRIPTOR_SIZE_2_0) {
+        snprintf(why, len, "descriptor struct_size %u is smaller than ABI 2.0's (%zu bytes)",
+                 p->struct_size, (size_t)SPH2D_PLUGIN_DESCRIPTOR_SIZE_2_0);
         return 1;
     }
     if (SPH2D_ABI_MAJOR_OF(p->abi_version) != SPH2D_ABI_MAJOR) {
-        snprintf(why, len, "descriptor built for ABI %u.%u, this host speaks ABI %u.%u",
+        snprintf(why, len, "descriptor abi_version %u.%u, this host speaks ABI %u.%u%s",
                  SPH2D_ABI_MAJOR_OF(p->abi_version), SPH2D_ABI_MINOR_OF(p->abi_version),
-                 SPH2D_ABI_MAJOR, SPH2D_ABI_MINOR);
+                 SPH2D_ABI_MAJOR, SPH2D_ABI_MINOR,
+                 SPH2D_ABI_MAJOR_OF(p->abi_version) < SPH2D_ABI_MAJOR ? ": " REBUILD_HINT : "");
         return 1;
     }
     const char *id = valid_id(p->id) ? p->id : NULL;
-    uint32_t need = min_size(p->kind);
+    size_t need = min_functions_size(p->kind);
     if (need == 0) {
         snprintf(why, len, "plugin '%s' has unknown kind %u", id ? id : "?", p->kind);
         return 1;
     }
+    const char *kname = sph2d_kind_name((int)p->kind);
     if (id == NULL) {
-        snprintf(why, len, "%s plugin with an invalid id (want 1-63 chars of [a-z0-9_-])",
-                 sph2d_kind_name((int)p->kind));
+        snprintf(why, len, "%s plugin with an invalid id (want 1-63 chars of [a-z0-9_-])", kname);
         return 1;
     }
-    if (p->struct_size < need) {
-        snprintf(why, len, "%s '%s': descriptor struct too small (%u bytes, ABI %s has %u)%s",
-                 sph2d_kind_name((int)p->kind), id, p->struct_size,
-                 p->kind == SPH2D_KIND_CONTACT ? "1.1" : "1.0", need,
-                 p->kind == SPH2D_KIND_CONTACT
-                     ? ": ABI 1.0's contact call was never made; rebuild the law against 1.1 "
-                       "with respond()"
-                     : "");
+    if (SPH2D_ABI_MAJOR_OF(p->kind_version) != SPH2D_ABI_MAJOR) {
+        snprintf(why, len, "%s '%s': descriptor kind_version %u.%u, this host speaks ABI %u.%u",
+                 kname, id, SPH2D_ABI_MAJOR_OF(p->kind_version),
+                 SPH2D_ABI_MINOR_OF(p->kind_version), SPH2D_ABI_MAJOR, SPH2D_ABI_MINOR);
         return 1;
     }
-    if (p->required & ~SPH2D_HOST_CAPABILITIES) {
-        snprintf(why, len, "%s '%s' requires host capabilities 0x%x that this host (ABI %u.%u) "
-                 "does not have: it needs a newer sph2d", sph2d_kind_name((int)p->kind), id,
-                 p->required & ~SPH2D_HOST_CAPABILITIES, SPH2D_ABI_MAJOR, SPH2D_ABI_MINOR);
+    const uint32_t *table = p->functions; /* every table opens with struct_size, abi_version */
+    if (table == NULL) {
+        snprintf(why, len, "%s '%s': descriptor functions is NULL (want its sph2d_%s_functions)",
+                 kname, id, kname);
         return 1;
     }
-    if (check_specs(sph2d_kind_name((int)p->kind), id, p->params, why, len))
+    if (table[0] < need) {
+        snprintf(why, len, "%s '%s': functions struct_size %u is smaller than ABI 2.0's "
+                 "sph2d_%s_functions (%zu bytes)", kname, id, table[0], kname, need);
+        return 1;
+    }
+    if (SPH2D_ABI_MAJOR_OF(table[1]) != SPH2D_ABI_MAJOR) {
+        snprintf(why, len, "%s '%s': functions abi_version %u.%u, this host speaks ABI %u.%u",
+                 kname, id, SPH2D_ABI_MAJOR_OF(table[1]), SPH2D_ABI_MINOR_OF(table[1]),
+                 SPH2D_ABI_MAJOR, SPH2D_ABI_MINOR);
+        return 1;
+    }
+    if (check_specs(kname, id, p->params, why, len))
         return 1;
     const char *miss = missing_call(p);
     if (miss != NULL) {
-        snprintf(why, len, "%s '%s': no %s() function", sph2d_kind_name((int)p->kind), id, miss);
+        snprintf(why, len, "%s '%s': no %s() function", kname, id, miss);
         return 1;
     }
     if (p->kind == SPH2D_KIND_CONTACT) {
-        const sph2d_contact_plugin *c = (const sph2d_contact_plugin *)p;
+        const sph2d_contact_functions *c = p->functions;
         if (c->mode != SPH2D_CONTACT_IMPULSE && c->mode != SPH2D_CONTACT_FORCE) {
             snprintf(why, len, "contact '%s': mode %u is neither SPH2D_CONTACT_IMPULSE (1) nor "
                      "SPH2D_CONTACT_FORCE (2)", id, c->mode);
@@ -290,11 +303,34 @@ static int check_descriptor(const sph2d_registry *r, const sph2d_plugin_info *p,
     }
     const char *other = NULL;
     if (sph2d_registry_find(r, (int)p->kind, id, &other) != NULL) {
-        snprintf(why, len, "duplicate %s id '%s' (already loaded from %s)",
-                 sph2d_kind_name((int)p->kind), id, other);
+        snprintf(why, len, "duplicate %s id '%s' (already loaded from %s)", kname, id, other);
         return 1;
     }
     return 0;
+}
+
+/* Why an object's entry refused this host: an object built for ABI 1.x answers only a host
+ * of major 1, so it is asked again as a 1.2, 1.1 and 1.0 host to name the version it was
+ * built for (plugin.h: a host MAY call the entry more than once). */
+static void entry_refused(sph2d_plugin_entry_fn entry, char *why, size_t len)
+{
+    static const uint32_t older[] = {(1u << 16) | 2u, (1u << 16) | 1u, (1u << 16) | 0u};
+    for (size_t k = 0; k < sizeof older / sizeof older[0]; k++) {
+        const sph2d_plugin_list *old = entry(older[k]);
+        if (old == NULL)
+            continue;
+        /* every version's list opens with struct_size and abi_version */
+        uint32_t v = old->struct_size >= 2 * sizeof(uint32_t) &&
+                             SPH2D_ABI_MAJOR_OF(old->abi_version) == 1
+                         ? old->abi_version
+                         : older[k];
+        snprintf(why, len, "built for plugin ABI %u.%u (its entry answers only a host of ABI "
+                 "%u.x), this host speaks ABI %u.%u: " REBUILD_HINT,
+                 SPH2D_ABI_MAJOR_OF(v), SPH2D_ABI_MINOR_OF(v), SPH2D_ABI_MAJOR_OF(v),
+                 SPH2D_ABI_MAJOR, SPH2D_ABI_MINOR);
+        return;
+    }
+    snprintf(why, len, "its entry refused this host (ABI %u.%u)", SPH2D_ABI_MAJOR, SPH2D_ABI_MINOR);
 }
 
 int sph2d_registry_load_file(sph2d_registry *r, const char *path, sph2d_error *err)
@@ -335,15 +371,15 @@ int sph2d_registry_load_file(sph2d_registry *r, const char *path, sph2d_error *e
     memcpy(&entry, &sym, sizeof entry); /* object -> function pointer, as POSIX allows */
     const sph2d_plugin_list *list = entry(SPH2D_ABI_VERSION);
     if (list == NULL)
-        snprintf(why, sizeof why, "its entry refused this host (ABI %u.%u)", SPH2D_ABI_MAJOR,
-                 SPH2D_ABI_MINOR);
-    else if (list->struct_size < SPH2D_PLUGIN_LIST_SIZE_V1_0)
-        snprintf(why, sizeof why, "plugin list struct too small (%u bytes, ABI 1.0 has %u)",
-                 list->struct_size, SPH2D_PLUGIN_LIST_SIZE_V1_0);
+        entry_refused(entry, why, sizeof why);
+    else if (list->struct_size < SPH2D_PLUGIN_LIST_SIZE_2_0)
+        snprintf(why, sizeof why, "plugin list struct_size %u is smaller than ABI 2.0's (%zu bytes)",
+                 list->struct_size, (size_t)SPH2D_PLUGIN_LIST_SIZE_2_0);
     else if (SPH2D_ABI_MAJOR_OF(list->abi_version) != SPH2D_ABI_MAJOR)
-        snprintf(why, sizeof why, "built for ABI %u.%u, this host speaks ABI %u.%u",
+        snprintf(why, sizeof why, "built for ABI %u.%u, this host speaks ABI %u.%u%s",
                  SPH2D_ABI_MAJOR_OF(list->abi_version), SPH2D_ABI_MINOR_OF(list->abi_version),
-                 SPH2D_ABI_MAJOR, SPH2D_ABI_MINOR);
+                 SPH2D_ABI_MAJOR, SPH2D_ABI_MINOR,
+                 SPH2D_ABI_MAJOR_OF(list->abi_version) < SPH2D_ABI_MAJOR ? ": " REBUILD_HINT : "");
     else if (list->count == 0 || list->plugins == NULL)
         snprintf(why, sizeof why, "its plugin list is empty");
     if (why[0]) {
@@ -368,7 +404,7 @@ int sph2d_registry_load_file(sph2d_registry *r, const char *path, sph2d_error *e
     int rc = SPH2D_OK;
     size_t accepted = 0;
     for (size_t k = 0; k < list->count; k++) {
-        const sph2d_plugin_info *p = list->plugins[k];
+        const sph2d_plugin_descriptor *p = list->plugins[k];
         if (check_descriptor(r, p, why, sizeof why)) {
             rc = refuse(r, canon, err, why);
             continue;
@@ -377,7 +413,7 @@ int sph2d_registry_load_file(sph2d_registry *r, const char *path, sph2d_error *e
             r->nomem = 1;
             return sph2d_error_set(err, SPH2D_ERR_NOMEM, "%s: out of memory", canon);
         }
-        r->pl[r->n_pl].info = p;
+        r->pl[r->n_pl].desc = p;
         r->pl[r->n_pl].object = oi;
         r->n_pl++;
         accepted++;
@@ -528,13 +564,13 @@ int sph2d_registry_load_search_path(sph2d_registry *r, const char *extra)
 
 size_t sph2d_registry_count(const sph2d_registry *r) { return r->n_pl; }
 
-const sph2d_plugin_info *sph2d_registry_get(const sph2d_registry *r, size_t i, const char **file)
+const sph2d_plugin_descriptor *sph2d_registry_get(const sph2d_registry *r, size_t i, const char **file)
 {
     if (i >= r->n_pl)
         return NULL;
     if (file)
         *file = r->obj[r->pl[i].object].path;
-    return r->pl[i].info;
+    return r->pl[i].desc;
 }
 
 size_t sph2d_registry_refused_count(const sph2d_registry *r) { return r->n_ref; }
@@ -548,11 +584,11 @@ const char *sph2d_registry_refused(const sph2d_registry *r, size_t i, const char
     return r->ref[i].reason;
 }
 
-const sph2d_plugin_info *sph2d_registry_find(const sph2d_registry *r, int kind, const char *id,
-                                             const char **file)
+const sph2d_plugin_descriptor *sph2d_registry_find(const sph2d_registry *r, int kind,
+                                                   const char *id, const char **file)
 {
     for (size_t k = 0; k < r->n_pl; k++) {
-        const sph2d_plugin_info *p = r->pl[k].info;
+        const sph2d_plugin_descriptor *p = r->pl[k].desc;
         if ((int)p->kind == kind && strcmp(p->id, id) == 0) {
             if (file)
                 *file = r->obj[r->pl[k].object].path;

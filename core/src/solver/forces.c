@@ -31,9 +31,11 @@ int sph2d_block_buf_reserve(sph2d_block_buf *b, size_t cap)
     }
     GROW(j) GROW(dx) GROW(dy) GROW(r2) GROW(dvx) GROW(dvy) GROW(rho_b) GROW(p_b) GROW(c_b)
     GROW(mass_b) GROW(f) GROW(pi) GROW(visc) GROW(pr_b) GROW(vol_b) GROW(dmask) GROW(kind_b)
+    GROW(material_b)
 #undef GROW
     if (bad)
         return SPH2D_ERR_NOMEM;
+    memset(b->material_b, 0, c * sizeof *b->material_b); /* every particle is of material 0 */
     b->cap = c;
     return SPH2D_OK;
 }
@@ -43,6 +45,7 @@ void sph2d_block_buf_free(sph2d_block_buf *b)
     free(b->j), free(b->dx), free(b->dy), free(b->r2), free(b->dvx), free(b->dvy);
     free(b->rho_b), free(b->p_b), free(b->c_b), free(b->mass_b), free(b->f), free(b->pi);
     free(b->visc), free(b->pr_b), free(b->vol_b), free(b->dmask), free(b->kind_b);
+    free(b->material_b);
     memset(b, 0, sizeof *b);
 }
 
@@ -56,7 +59,8 @@ int sph2d_eos_update(sph2d_sim *s, sph2d_error *err)
 #pragma omp parallel for schedule(static)
     for (size_t c0 = 0; c0 < n; c0 += chunk) {
         size_t m = n - c0 < chunk ? n - c0 : chunk;
-        int rc = s->eos_d->pressure(st, m, pa->rho + c0, pa->p + c0, pa->c + c0);
+        const sph2d_eos_block blk = sph2d_eos_block_of(m, pa->rho + c0);
+        int rc = s->eos_d->pressure(st, &blk, pa->p + c0, pa->c + c0);
         if (rc != SPH2D_OK) {
 #pragma omp critical(sph2d_eos_fail)
             if (status == SPH2D_OK)
@@ -76,7 +80,7 @@ int sph2d_eos_walls(sph2d_sim *s, int from_pressure, const char *wall, sph2d_err
     sph2d_particles *pa = &s->pa;
     const size_t n = pa->n;
     void *st = sph2d_instance_state(s->eos);
-    const sph2d_eos_plugin *eos = s->eos_d;
+    const sph2d_eos_functions *eos = s->eos_d;
     int status = SPH2D_OK;
     const char *failed = "pressure"; /* the EOS call that failed first */
     /* the boundary particles of each slice of the storage are packed into one batch (the calls
@@ -94,12 +98,13 @@ int sph2d_eos_walls(sph2d_sim *s, int from_pressure, const char *wall, sph2d_err
             }
         if (m == 0)
             continue;
-        int rc = from_pressure ? eos->density(st, m, pb, rb) : SPH2D_OK;
+        const sph2d_eos_block pblk = sph2d_eos_block_of(m, pb), rblk = sph2d_eos_block_of(m, rb);
+        int rc = from_pressure ? eos->density(st, &pblk, rb) : SPH2D_OK;
         const char *what = "density";
         /* from the pressure, p stays the given value (p(rho) equals it up to round-off) */
         double pq[WALL_CHUNK];
         if (rc == SPH2D_OK) {
-            rc = eos->pressure(st, m, rb, from_pressure ? pq : pb, cb);
+            rc = eos->pressure(st, &rblk, from_pressure ? pq : pb, cb);
             what = "pressure";
         }
         if (rc != SPH2D_OK) {

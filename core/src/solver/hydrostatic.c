@@ -12,7 +12,7 @@
  * rho(z) = rho0 (1 - (gamma-1) g z / c0^2)^(1/(gamma-1)) (z < 0 below the surface);
  * integrating the ODE keeps it exact for any EOS plugin instead of Tait alone. */
 typedef struct hs_ctx {
-    const sph2d_eos_plugin *eos;
+    const sph2d_eos_functions *eos;
     void *state;
     double g;
     int status;
@@ -23,7 +23,8 @@ static int hs_rhs(double d, const double p[], double dpdd[], void *params)
     (void)d;
     hs_ctx *c = params;
     double rho;
-    int rc = c->eos->density(c->state, 1, p, &rho);
+    const sph2d_eos_block blk = sph2d_eos_block_of(1, p);
+    int rc = c->eos->density(c->state, &blk, &rho);
     if (rc != SPH2D_OK || !(rho > 0.0)) {
         c->status = rc != SPH2D_OK ? rc : SPH2D_ERR_DOMAIN;
         return GSL_EBADFUNC;
@@ -62,7 +63,8 @@ int sph2d_hydrostatic_init(sph2d_sim *s, sph2d_error *err)
     void *st = sph2d_instance_state(s->eos);
     /* the surface pressure is the EOS pressure at rho0 (the background P0 for Tait) */
     double p_surf;
-    int rc = s->eos_d->pressure(st, 1, &s->rho0, &p_surf, NULL);
+    const sph2d_eos_block blk0 = sph2d_eos_block_of(1, &s->rho0);
+    int rc = s->eos_d->pressure(st, &blk0, &p_surf, NULL);
     if (rc != SPH2D_OK)
         return sph2d_instance_fail(s->eos, rc, "pressure", err);
 
@@ -97,7 +99,8 @@ int sph2d_hydrostatic_init(sph2d_sim *s, sph2d_error *err)
             break;
         }
         double rho;
-        rc = s->eos_d->density(st, 1, p, &rho);
+        const sph2d_eos_block blk = sph2d_eos_block_of(1, p);
+        rc = s->eos_d->density(st, &blk, &rho);
         if (rc != SPH2D_OK)
             status = rc;
         else

@@ -11,7 +11,8 @@
 int sph2d_kernel_table_build(sph2d_kernel_table *t, const sph2d_instance *kernel, double h,
                              sph2d_error *err)
 {
-    const sph2d_kernel_plugin *kd = (const sph2d_kernel_plugin *)sph2d_instance_info(kernel);
+    const sph2d_kernel_functions *kd = sph2d_instance_functions(kernel);
+    const char *id = sph2d_instance_descriptor(kernel)->id;
     void *st = sph2d_instance_state(kernel);
     double qmax = 0.0;
     int rc = kd->support(st, &qmax);
@@ -19,7 +20,7 @@ int sph2d_kernel_table_build(sph2d_kernel_table *t, const sph2d_instance *kernel
         return sph2d_instance_fail(kernel, rc, "support", err);
     if (!(qmax > 0.0 && qmax <= 10.0))
         return sph2d_error_set(err, SPH2D_ERR_PLUGIN,
-                               "kernel '%s': support radius %g h is not in (0, 10]", kd->info.id, qmax);
+                               "kernel '%s': support radius %g h is not in (0, 10]", id, qmax);
     size_t n = KT_INTERVALS, m = n + 2;
     double *q = malloc(m * sizeof *q), *w = malloc(m * sizeof *w), *dw = malloc(m * sizeof *dw);
     t->w = malloc(m * sizeof *t->w);
@@ -39,7 +40,7 @@ int sph2d_kernel_table_build(sph2d_kernel_table *t, const sph2d_instance *kernel
         free(q), free(w), free(dw);
         sph2d_kernel_table_free(t);
         return sph2d_error_set(err, SPH2D_ERR_PLUGIN, "kernel '%s': non-finite slope at q = 0",
-                               kd->info.id);
+                               id);
     }
     for (size_t i = 0; i < m; i++)
         q[i] = (double)i * dq;
@@ -62,7 +63,7 @@ int sph2d_kernel_table_build(sph2d_kernel_table *t, const sph2d_instance *kernel
             free(q), free(w), free(dw);
             sph2d_kernel_table_free(t);
             return sph2d_error_set(err, SPH2D_ERR_PLUGIN, "kernel '%s': non-finite value at q = %g",
-                                   kd->info.id, qi);
+                                   id, qi);
         }
     }
     free(q), free(w), free(dw);

@@ -267,7 +267,7 @@ INLINE int interact(sph2d_sim *s, int32_t i, sph2d_block_buf *buf, const sph2d_f
                                 pa->p[a],
                                 pa->c[a],
                                 pa->kind[a],
-                                0,
+                                0, /* material_a: the one material */
                                 buf->dx,
                                 buf->dy,
                                 buf->r2,
@@ -278,7 +278,8 @@ INLINE int interact(sph2d_sim *s, int32_t i, sph2d_block_buf *buf, const sph2d_f
                                 buf->c_b,
                                 buf->mass_b,
                                 buf->f,
-                                buf->kind_b};
+                                buf->kind_b,
+                                buf->material_b};
         sph2d_pair_terms out = {SPH2D_HEADER(sph2d_pair_terms), buf->pi, buf->visc};
         int prc = K->rh->pair_terms(K->rst, &blk, &out);
         if (prc != SPH2D_OK)

@@ -15,7 +15,7 @@ struct sph2d_force_consts {
     int walls_extrapolated; /* boundary_model adami or mdbc: walls without continuity */
     int wall_viscosity;     /* 0: no rheology pair terms between fluid and walls (free slip) */
     int energy;             /* 1: the pair terms' power on each particle, into s->scratch */
-    const sph2d_rheology_plugin *rh;
+    const sph2d_rheology_functions *rh;
     void *rst;
 };
 

@@ -26,7 +26,7 @@ void sph2d_eos_describe(const sph2d_sim *s, char *buf, size_t len)
     const sph2d_paramset *ps = sph2d_instance_params(s->eos);
     size_t n = ps ? sph2d_paramset_count(ps) : 0, at = 0;
     if (n == 0) {
-        snprintf(buf, len, "/plugins/eos (%s, no parameters)", s->eos_d->info.id);
+        snprintf(buf, len, "/plugins/eos (%s, no parameters)", sph2d_instance_descriptor(s->eos)->id);
         return;
     }
     int w = snprintf(buf, len, "/plugins/eos/");
@@ -44,7 +44,7 @@ void sph2d_eos_describe(const sph2d_sim *s, char *buf, size_t len)
             w = snprintf(buf + at, len - at, "%s%s", sep, num(b, sph2d_paramset_get_double(ps, i)));
     }
     if (w >= 0 && (at += (size_t)w) < len)
-        snprintf(buf + at, len - at, " (%s)", s->eos_d->info.id);
+        snprintf(buf + at, len - at, " (%s)", sph2d_instance_descriptor(s->eos)->id);
 }
 
 static const char *eos_of(const sph2d_sim *s, char *buf, size_t len)

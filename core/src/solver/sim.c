@@ -154,8 +154,9 @@ static int create_instances(sph2d_sim *s, const sph2d_case *c, sph2d_registry *r
         if (rc != SPH2D_OK)
             return rc;
     }
-    s->eos_d = (const sph2d_eos_plugin *)sph2d_instance_info(s->eos);
-    s->rheo_d = (const sph2d_rheology_plugin *)sph2d_instance_info(s->rheology);
+    s->eos_d = sph2d_instance_functions(s->eos);
+    s->eos_ie = sph2d_instance_extension(s->eos, SPH2D_EXT_EOS_INTERNAL_ENERGY);
+    s->rheo_d = sph2d_instance_functions(s->rheology);
     return SPH2D_OK;
 }
 
@@ -184,18 +185,26 @@ int sph2d_sim_create(const sph2d_case *c, sph2d_registry *r, sph2d_sim **out, sp
         goto fail;
     if ((rc = sph2d_kernel_table_build(&s->kt, s->kernel, s->prm.h, err)) != SPH2D_OK)
         goto fail;
-    s->caps = (sph2d_rheology_caps){SPH2D_HEADER(sph2d_rheology_caps), 0, 0, 0.0, 0.0};
+    s->caps = (sph2d_rheology_caps){SPH2D_HEADER(sph2d_rheology_caps), 0, 0, 0.0};
     rc = s->rheo_d->query(sph2d_instance_state(s->rheology), &s->caps);
     if (rc != SPH2D_OK) {
         rc = sph2d_instance_fail(s->rheology, rc, "query", err);
         goto fail;
     }
-    if (s->caps.flags & (SPH2D_RHEO_STRESS | SPH2D_RHEO_NEEDS_GRADIENT)) {
+    const char *rheo_id = sph2d_instance_descriptor(s->rheology)->id;
+    if (sph2d_instance_extension(s->rheology, SPH2D_EXT_RHEOLOGY_STRESS) != NULL) {
         rc = sph2d_error_set(err, SPH2D_ERR_UNSUPPORTED,
-                             "%s: /plugins/rheology '%s' asks for the per-particle stress path "
-                             "(velocity gradient, deviatoric stress), which sph2d %s does not "
-                             "provide yet",
-                             src, s->rheo_d->info.id, SPH2D_VERSION);
+                             "%s: /plugins/rheology '%s' offers " SPH2D_EXT_RHEOLOGY_STRESS
+                             " (the per-particle stress path: velocity gradient, deviatoric "
+                             "stress), which this host (sph2d %s) does not run yet",
+                             src, rheo_id, SPH2D_VERSION);
+        goto fail;
+    }
+    if (s->rheo_d->pair_terms == NULL) { /* a law must give one of the two (plugin.h) */
+        rc = sph2d_error_set(err, SPH2D_ERR_PLUGIN,
+                             "%s: /plugins/rheology '%s': its functions' pair_terms is NULL and "
+                             "it offers no " SPH2D_EXT_RHEOLOGY_STRESS " extension: it gives "
+                             "no stress at all", src, rheo_id);
         goto fail;
     }
     if (s->prm.hydrostatic_init && !(s->prm.gravity_y < 0.0)) {
@@ -308,7 +317,7 @@ void sph2d_sim_get_state(const sph2d_sim *s, double *x, double *y, double *vx, d
 }
 
 /* e(rho) = integral_rho0^rho p/r^2 dr by 8-point Gauss-Legendre per particle, for EOS
- * plugins without internal_energy(); batched through pressure(). */
+ * plugins without the internal energy extension; batched through pressure(). */
 static int internal_energy_numeric(sph2d_sim *s, double *e)
 {
     const size_t n = s->pa.n, order = 8;
@@ -323,7 +332,8 @@ static int internal_energy_numeric(sph2d_sim *s, double *e)
             for (size_t i = 0; i < order; i++)
                 gsl_integration_glfixed_point(s->rho0, s->pa.rho[k], i, &r[k * order + i],
                                               &wt[k * order + i], tab);
-        rc = s->eos_d->pressure(sph2d_instance_state(s->eos), n * order, r, p, NULL);
+        const sph2d_eos_block blk = sph2d_eos_block_of(n * order, r);
+        rc = s->eos_d->pressure(sph2d_instance_state(s->eos), &blk, p, NULL);
         for (size_t k = 0; rc == SPH2D_OK && k < n; k++) {
             double acc = 0.0;
             for (size_t i = 0; i < order; i++)
@@ -343,9 +353,9 @@ int sph2d_sim_diagnostics_sized(sph2d_sim *s, sph2d_diagnostics *d, size_t size,
         return sph2d_layout_exact("sph2d_diagnostics", size, sizeof *d, err);
     const sph2d_particles *pa = &s->pa;
     double *e = s->scratch;
-    int rc = s->eos_d->internal_energy
-                 ? s->eos_d->internal_energy(sph2d_instance_state(s->eos), pa->n, pa->rho, e)
-                 : internal_energy_numeric(s, e);
+    const sph2d_eos_block blk = sph2d_eos_block_of(pa->n, pa->rho);
+    int rc = s->eos_ie ? s->eos_ie->internal_energy(sph2d_instance_state(s->eos), &blk, e)
+                       : internal_energy_numeric(s, e);
     if (rc == SPH2D_ERR_NOMEM)
         return sph2d_error_set(err, rc, "diagnostics: out of memory");
     if (rc != SPH2D_OK)
@@ -418,7 +428,7 @@ int sph2d_sim_provenance_sized(const sph2d_sim *s, sph2d_provenance *prov, size_
     for (size_t k = 0; k < 4; k++) {
         if (all[k] == NULL)
             continue;
-        const sph2d_plugin_info *info = sph2d_instance_info(all[k]);
+        const sph2d_plugin_descriptor *info = sph2d_instance_descriptor(all[k]);
         sph2d_provenance_plugin *pp = &prov->plugins[prov->n_plugins++];
         pp->kind = sph2d_kind_name((int)info->kind);
         pp->id = info->id;

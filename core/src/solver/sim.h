@@ -8,6 +8,14 @@
 #include "sph2d/sph2d.h"
 #include "contact.h"
 
+/* The block of an EOS call on n values `in` (densities for pressure(), pressures for
+ * density()): the case has one material today, index 0. */
+static inline sph2d_eos_block sph2d_eos_block_of(size_t n, const double *in)
+{
+    sph2d_eos_block b = {SPH2D_HEADER(sph2d_eos_block), n, 0, in};
+    return b;
+}
+
 /* The kernel sampled once into tables that the inner loop interpolates linearly in q. */
 typedef struct sph2d_kernel_table {
     double h;        /* smoothing length [m] */
@@ -177,6 +185,8 @@ typedef struct __attribute__((aligned(64))) sph2d_block_buf {
     double *vol_b; /* m_b / rho_b */
     double *dmask; /* 1 for a fluid-fluid pair (delta-SPH), else 0 */
     uint8_t *kind_b;
+    int32_t *material_b; /* the pair block's material of each b: zeros (one material today),
+                            written once when the buffer grows, never after */
 } sph2d_block_buf;
 
 int sph2d_block_buf_reserve(sph2d_block_buf *b, size_t cap);
@@ -201,8 +211,9 @@ struct sph2d_sim {
     sph2d_grid grid;
     sph2d_kernel_table kt;
     sph2d_instance *kernel, *eos, *rheology, *contact;
-    const sph2d_eos_plugin *eos_d;
-    const sph2d_rheology_plugin *rheo_d;
+    const sph2d_eos_functions *eos_d;
+    const sph2d_eos_internal_energy_ext *eos_ie; /* its internal energy extension, or NULL */
+    const sph2d_rheology_functions *rheo_d;
     sph2d_rheology_caps caps;
     double rho0, c0;         /* reference density and sound speed of the EOS */
     double time, dt;
