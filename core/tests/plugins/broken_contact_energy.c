@@ -15,7 +15,7 @@ static int energy_respond(void *state, const sph2d_contact_batch *batch, sph2d_c
         sph2d_contact_response *o = sph2d_contact_response_at(batch, out, i);
         if (!(c->gap < 0.0))
             continue;
-        double un = c->a.vx * c->nx + c->a.vy * c->ny, ut = -c->a.vx * c->ny + c->a.vy * c->nx;
+        double un = c->a->vx * c->nx + c->a->vy * c->ny, ut = -c->a->vx * c->ny + c->a->vy * c->nx;
         un = un < 0.0 ? 0.0 : un;
         ut *= 1.2;
         o->active = 1;

@@ -16,7 +16,7 @@ static int through_respond(void *state, const sph2d_contact_batch *batch, sph2d_
         sph2d_contact_response *o = sph2d_contact_response_at(batch, out, i);
         if (!(c->gap < 0.0 && c->gap > -batch->spacing / 20.0))
             continue;
-        double un = c->a.vx * c->nx + c->a.vy * c->ny;
+        double un = c->a->vx * c->nx + c->a->vy * c->ny;
         if (un < 0.0)
             o->vx_a -= un * c->nx, o->vy_a -= un * c->ny;
         o->active = 1;

@@ -1,6 +1,6 @@
 /* A contact law built for the tests, shaped by macros set before inclusion: its id, its
  * answer (CF_RESPOND, a function of (state, batch, out)), its parameters (CF_PARAMS) and
- * create (CF_CREATE, optional), the descriptor's size, mode and flags. */
+ * create (CF_CREATE, optional), its function table's size, mode and flags. */
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
@@ -10,8 +10,8 @@
 #ifndef CF_ID
 #define CF_ID "fixture"
 #endif
-#ifndef CF_SIZE
-#define CF_SIZE sizeof(sph2d_contact_plugin)
+#ifndef CF_SIZE /* the function table's struct_size */
+#define CF_SIZE sizeof(sph2d_contact_functions)
 #endif
 #ifndef CF_MODE
 #define CF_MODE SPH2D_CONTACT_IMPULSE
@@ -40,8 +40,9 @@ static void cf_destroy(void *state) { (void)state; }
 
 static int CF_RESPOND(void *state, const sph2d_contact_batch *batch, sph2d_contact_response *out);
 
-static const sph2d_contact_plugin cf_plugin = {
-    {(uint32_t)CF_SIZE, SPH2D_ABI_VERSION, SPH2D_KIND_CONTACT, 0, CF_ID, "0.0.1",
-     "a contact law of the tests", "", CF_PARAMS, CF_CREATE, cf_destroy},
-    NULL, CF_MODE, CF_FLAGS, CF_RESPOND};
+static const sph2d_contact_functions cf_functions = {(uint32_t)CF_SIZE, SPH2D_ABI_VERSION, CF_MODE,
+                                                    CF_FLAGS, CF_RESPOND};
+static const sph2d_plugin_descriptor cf_plugin = {
+    SPH2D_HEADER(sph2d_plugin_descriptor), SPH2D_KIND_CONTACT, SPH2D_ABI_VERSION, CF_ID, "0.0.1",
+    "a contact law of the tests", "", CF_PARAMS, &cf_functions, CF_CREATE, cf_destroy, NULL};
 SPH2D_DEFINE_SINGLE_ENTRY(cf_plugin)

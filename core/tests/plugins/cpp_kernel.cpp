@@ -44,11 +44,13 @@ int evaluate(void *, size_t n, const double *q, double *w, double *dwdq)
     return SPH2D_OK;
 }
 
-const sph2d_kernel_plugin kernel = {
-    {sizeof(sph2d_kernel_plugin), SPH2D_ABI_VERSION, SPH2D_KIND_KERNEL, 0, "cpp_wendland", "1.0.0",
-     "Wendland C2, written in C++", "Wendland (1995)", nullptr, create, destroy},
-    support,
-    evaluate};
+const sph2d_kernel_functions functions = {sizeof(sph2d_kernel_functions), SPH2D_ABI_VERSION,
+                                          support, evaluate};
+
+const sph2d_plugin_descriptor kernel = {
+    sizeof(sph2d_plugin_descriptor), SPH2D_ABI_VERSION, SPH2D_KIND_KERNEL, SPH2D_ABI_VERSION,
+    "cpp_wendland", "1.0.0", "Wendland C2, written in C++", "Wendland (1995)", nullptr,
+    &functions, create, destroy, nullptr};
 
 }  // namespace
 

@@ -13,14 +13,17 @@
 #ifndef FX_KIND
 #define FX_KIND SPH2D_KIND_KERNEL
 #endif
-#ifndef FX_SIZE
-#define FX_SIZE sizeof(sph2d_kernel_plugin)
+#ifndef FX_SIZE /* the descriptor's struct_size */
+#define FX_SIZE sizeof(sph2d_plugin_descriptor)
+#endif
+#ifndef FX_FUNCTIONS_SIZE /* the function table's struct_size */
+#define FX_FUNCTIONS_SIZE sizeof(sph2d_kernel_functions)
+#endif
+#ifndef FX_KIND_VERSION /* the version its function table follows */
+#define FX_KIND_VERSION SPH2D_ABI_VERSION
 #endif
 #ifndef FX_ENTRY
 #define FX_ENTRY sph2d_plugin_entry
-#endif
-#ifndef FX_REQUIRED /* host capabilities it requires */
-#define FX_REQUIRED 0u
 #endif
 #ifndef FX_ABI /* the descriptor's ABI version */
 #define FX_ABI SPH2D_ABI_VERSION
@@ -67,6 +70,13 @@ static int fx_create(const sph2d_host *host, void **state)
     (void)state;
     return SPH2D_ERR_PARAM;
 #else
+#ifdef FX_NEEDS_HOST_EXT /* a host extension it cannot work without (plugin.h, sph2d_host) */
+    if (host->get_extension(host->ctx, FX_NEEDS_HOST_EXT) == NULL) {
+        host->error(host->ctx, SPH2D_ERR_UNSUPPORTED,
+                    "needs the host extension '" FX_NEEDS_HOST_EXT "', which this host lacks");
+        return SPH2D_ERR_UNSUPPORTED;
+    }
+#endif
 #ifdef FX_LOG
     host->log(host->ctx, SPH2D_LOG_WARN, "a warning from create()");
 #endif
@@ -106,26 +116,24 @@ static const sph2d_param_spec fx_scale = {(uint32_t)(FX_SPEC_SIZE), SPH2D_ABI_VE
                                           0.0, "1", "a test parameter"};
 static const sph2d_param_spec *const fx_params[] = {&fx_scale, NULL};
 
+static const sph2d_kernel_functions fx_functions = {(uint32_t)(FX_FUNCTIONS_SIZE), SPH2D_ABI_VERSION,
+                                                    fx_support, fx_eval};
+
 /* the descriptor, and the bytes a later minor version would have appended to it */
 static const struct fx_descriptor {
-    sph2d_kernel_plugin kernel;
+    sph2d_plugin_descriptor desc;
     unsigned char appended[FX_PAD + 1];
-} fx_desc = {{{(uint32_t)(FX_SIZE), FX_ABI, FX_KIND, FX_REQUIRED, FX_ID, "0.0.1", "ABI test fixture", "",
-               fx_params, fx_create, fx_destroy},
-              fx_support,
-              fx_eval},
+} fx_desc = {{(uint32_t)(FX_SIZE), FX_ABI, FX_KIND, FX_KIND_VERSION, FX_ID, "0.0.1",
+              "ABI test fixture", "", fx_params, &fx_functions, fx_create, fx_destroy, NULL},
              {0}};
-#define fx_kernel fx_desc.kernel
 
 #ifdef FX_SECOND_ID /* a second plugin in the same object */
-static const sph2d_kernel_plugin fx_kernel2 = {
-    {sizeof(sph2d_kernel_plugin), SPH2D_ABI_VERSION, SPH2D_KIND_KERNEL, 0, FX_SECOND_ID, "0.0.1",
-     "ABI test fixture", "", NULL, fx_create, fx_destroy},
-    fx_support,
-    fx_eval};
-static const sph2d_plugin_info *const fx_all[] = {&fx_kernel.info, &fx_kernel2.info};
+static const sph2d_plugin_descriptor fx_desc2 = {
+    SPH2D_HEADER(sph2d_plugin_descriptor), SPH2D_KIND_KERNEL, SPH2D_ABI_VERSION, FX_SECOND_ID,
+    "0.0.1", "ABI test fixture", "", NULL, &fx_functions, fx_create, fx_destroy, NULL};
+static const sph2d_plugin_descriptor *const fx_all[] = {&fx_desc.desc, &fx_desc2};
 #else
-static const sph2d_plugin_info *const fx_all[] = {&fx_kernel.info};
+static const sph2d_plugin_descriptor *const fx_all[] = {&fx_desc.desc};
 #endif
 static const sph2d_plugin_list fx_list = {sizeof(sph2d_plugin_list), FX_LIST_ABI,
                                           sizeof fx_all / sizeof fx_all[0], fx_all};

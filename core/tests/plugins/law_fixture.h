@@ -8,9 +8,11 @@
  *   LF_RHEOLOGY          Monaghan's artificial viscosity, alpha = 0.1: LF_PI(b, i), LF_VISC(b, i)
  *                        replace pi and visc of pair i of block b, LF_NU the viscosity it
  *                        announces; LF_STRESS(g, s) (g: dudx, dudy, dvdx, dvdy; s: sxx, sxy, syy
- *                        out) makes it a stress law instead. */
+ *                        out; S_zz = 0) makes it a stress law instead, through the
+ *                        extension sph2d.rheology.stress/1. */
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "sph2d/plugin.h"
 
@@ -41,9 +43,10 @@ static inline int lf_fail(void *state, int status, const char *msg)
     return status;
 }
 
-#define LF_INFO(type, kind)                                                                   \
-    {SPH2D_HEADER(type), kind, 0, LF_ID, "0.0.1", "a check-plugin test fixture", "", NULL,     \
-     LF_CREATE, lf_destroy}
+/* The descriptor of the kind's function table `functions`, with get_extension `ext`. */
+#define LF_DESCRIPTOR(kind, functions, ext)                                                   \
+    {SPH2D_HEADER(sph2d_plugin_descriptor), kind, SPH2D_ABI_VERSION, LF_ID, "0.0.1",          \
+     "a check-plugin test fixture", "", NULL, &(functions), LF_CREATE, lf_destroy, ext}
 
 /* ------------------------------------------------------------------ kernel */
 #if LF_KIND == LF_KERNEL
@@ -92,8 +95,10 @@ static int lf_evaluate(void *state, size_t n, const double *q, double *w, double
 static int LF_EVALUATE(void *state, size_t n, const double *q, double *w, double *dw);
 #endif
 
-static const sph2d_kernel_plugin lf_plugin = {LF_INFO(sph2d_kernel_plugin, SPH2D_KIND_KERNEL),
-                                              lf_support, LF_EVALUATE};
+static const sph2d_kernel_functions lf_functions = {SPH2D_HEADER(sph2d_kernel_functions),
+                                                    lf_support, LF_EVALUATE};
+static const sph2d_plugin_descriptor lf_plugin =
+    LF_DESCRIPTOR(SPH2D_KIND_KERNEL, lf_functions, NULL);
 
 /* ------------------------------------------------------------------ eos */
 #elif LF_KIND == LF_EOS
@@ -122,9 +127,10 @@ static int lf_reference(void *state, double *rho0, double *c0)
     return SPH2D_OK;
 }
 
-static int lf_pressure(void *state, size_t n, const double *rho, double *p, double *c)
+static int lf_pressure(void *state, const sph2d_eos_block *b, double *p, double *c)
 {
-    for (size_t i = 0; i < n; i++) {
+    const double *rho = b->in;
+    for (size_t i = 0; i < b->n; i++) {
         if (!(rho[i] > 0.0))
             return lf_fail(state, SPH2D_ERR_DOMAIN, "rho must be > 0");
         p[i] = LF_P(rho[i]);
@@ -134,9 +140,10 @@ static int lf_pressure(void *state, size_t n, const double *rho, double *p, doub
     return SPH2D_OK;
 }
 
-static int lf_density(void *state, size_t n, const double *p, double *rho)
+static int lf_density(void *state, const sph2d_eos_block *b, double *rho)
 {
-    for (size_t i = 0; i < n; i++) {
+    const double *p = b->in;
+    for (size_t i = 0; i < b->n; i++) {
         if (!(p[i] / LF_B + 1.0 > 0.0))
             return lf_fail(state, SPH2D_ERR_DOMAIN, "no density gives that pressure");
         rho[i] = LF_RHO(p[i]);
@@ -144,8 +151,9 @@ static int lf_density(void *state, size_t n, const double *p, double *rho)
     return SPH2D_OK;
 }
 
-static const sph2d_eos_plugin lf_plugin = {LF_INFO(sph2d_eos_plugin, SPH2D_KIND_EOS), lf_reference,
-                                           lf_pressure, lf_density, NULL};
+static const sph2d_eos_functions lf_functions = {SPH2D_HEADER(sph2d_eos_functions), lf_reference,
+                                                 lf_pressure, lf_density};
+static const sph2d_plugin_descriptor lf_plugin = LF_DESCRIPTOR(SPH2D_KIND_EOS, lf_functions, NULL);
 
 /* ------------------------------------------------------------------ rheology */
 #elif LF_KIND == LF_RHEOLOGY
@@ -171,7 +179,7 @@ static int lf_query(void *state, sph2d_rheology_caps *caps)
 {
     (void)state;
 #ifdef LF_STRESS
-    caps->flags = SPH2D_RHEO_STRESS | SPH2D_RHEO_NEEDS_GRADIENT;
+    caps->flags = 0; /* no pair terms: the stress extension */
 #else
     caps->flags = SPH2D_RHEO_PAIR_TERMS;
 #endif
@@ -188,11 +196,27 @@ static int lf_stress(void *state, const sph2d_particle_block *b, sph2d_stress_ou
         double s[3];
         LF_STRESS(g, s);
         out->sxx[i] = b->rho[i] * s[0], out->sxy[i] = b->rho[i] * s[1], out->syy[i] = b->rho[i] * s[2];
+        out->szz[i] = 0.0;
     }
     return SPH2D_OK;
 }
-static const sph2d_rheology_plugin lf_plugin = {LF_INFO(sph2d_rheology_plugin, SPH2D_KIND_RHEOLOGY),
-                                                lf_query, NULL, lf_stress};
+static int lf_stress_query(void *state, sph2d_stress_caps *caps)
+{
+    (void)state;
+    caps->flags = SPH2D_STRESS_NEEDS_GRADIENT;
+    return SPH2D_OK;
+}
+static const sph2d_rheology_stress_ext lf_stress_ext = {SPH2D_HEADER(sph2d_rheology_stress_ext),
+                                                        lf_stress_query, lf_stress};
+static const void *lf_extension(void *state, const char *id)
+{
+    (void)state;
+    return strcmp(id, SPH2D_EXT_RHEOLOGY_STRESS) == 0 ? &lf_stress_ext : NULL;
+}
+static const sph2d_rheology_functions lf_functions = {SPH2D_HEADER(sph2d_rheology_functions),
+                                                      lf_query, NULL};
+static const sph2d_plugin_descriptor lf_plugin =
+    LF_DESCRIPTOR(SPH2D_KIND_RHEOLOGY, lf_functions, lf_extension);
 #else
 static int lf_pair_terms(void *state, const sph2d_pair_block *b, sph2d_pair_terms *out)
 {
@@ -203,8 +227,10 @@ static int lf_pair_terms(void *state, const sph2d_pair_block *b, sph2d_pair_term
     }
     return SPH2D_OK;
 }
-static const sph2d_rheology_plugin lf_plugin = {LF_INFO(sph2d_rheology_plugin, SPH2D_KIND_RHEOLOGY),
-                                                lf_query, lf_pair_terms, NULL};
+static const sph2d_rheology_functions lf_functions = {SPH2D_HEADER(sph2d_rheology_functions),
+                                                      lf_query, lf_pair_terms};
+static const sph2d_plugin_descriptor lf_plugin =
+    LF_DESCRIPTOR(SPH2D_KIND_RHEOLOGY, lf_functions, NULL);
 #endif
 #else
 #error "LF_KIND must be LF_KERNEL, LF_EOS or LF_RHEOLOGY"

@@ -1,4 +1,5 @@
-/* ABI fixture: a kernel requiring a host capability no host of ABI 1.2 has. */
+/* ABI fixture: a kernel that needs a host extension no host of ABI 2.0 offers: its create()
+ * refuses with SPH2D_ERR_UNSUPPORTED (plugin.h, sph2d_host.get_extension). */
 #define FX_ID "needs_host"
-#define FX_REQUIRED 0x100u
+#define FX_NEEDS_HOST_EXT "sph2d.host.example/1"
 #include "fixture.h"

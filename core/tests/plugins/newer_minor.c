@@ -1,7 +1,7 @@
-/* ABI fixture: a kernel built for a later minor version (1.9), whose descriptor is 32 bytes
- * longer: a 1.2 host reads the fields it knows and must accept it. */
+/* ABI fixture: a kernel built for a later minor version (2.9), whose descriptor is 32 bytes
+ * longer: a 2.0 host reads the fields it knows and must accept it. */
 #define FX_ID "newer_minor"
 #define FX_ABI ((SPH2D_ABI_MAJOR << 16) | 9u)
 #define FX_PAD 32
-#define FX_SIZE (sizeof(sph2d_kernel_plugin) + 32u)
+#define FX_SIZE (sizeof(sph2d_plugin_descriptor) + 32u)
 #include "fixture.h"
