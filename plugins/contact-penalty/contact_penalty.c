@@ -53,8 +53,8 @@ static int pn_respond(void *state, const sph2d_contact_batch *batch, sph2d_conta
             continue;
         const double nx = c->nx, ny = c->ny, tx = -ny, ty = nx;
         double ax, ay, bx, by;
-        sph2d_contact_point_velocity(&c->a, c->px, c->py, &ax, &ay);
-        sph2d_contact_point_velocity(&c->b, c->px, c->py, &bx, &by);
+        sph2d_contact_point_velocity(c->a, c->px, c->py, &ax, &ay);
+        sph2d_contact_point_velocity(c->b, c->px, c->py, &bx, &by);
         double un = (ax - bx) * nx + (ay - by) * ny, ut = (ax - bx) * tx + (ay - by) * ty;
         double fn = s->k * (-c->gap) - s->c * un;
         fn = fn > 0.0 ? fn : 0.0;
@@ -81,18 +81,23 @@ static const sph2d_param_spec pn_mu = {
     .description = "Coulomb friction coefficient, |F_t| <= mu F_n"};
 static const sph2d_param_spec *const pn_params[] = {&pn_k, &pn_c, &pn_mu, NULL};
 
-static const sph2d_contact_plugin pn_plugin = {
-    .info = {SPH2D_HEADER(sph2d_contact_plugin), .kind = SPH2D_KIND_CONTACT, .required = 0,
-             .id = "penalty", .version = "1.0.0",
-             .description = "spring-dashpot normal force with Coulomb friction where the "
-                            "surfaces overlap",
-             .reference = "Cundall P.A. & Strack O.D.L. (1979), A discrete numerical model for "
-                          "granular assemblies, Geotechnique 29:47-65 (linear spring-dashpot); "
-                          "the penalty contact Cebron & Sigrist section 4.1 set aside",
-             .params = pn_params, .create = pn_create, .destroy = pn_destroy},
-    .resolve = NULL,
+static const sph2d_contact_functions pn_functions = {
+    SPH2D_HEADER(sph2d_contact_functions),
     .mode = SPH2D_CONTACT_FORCE,
     .flags = 0,
     .respond = pn_respond,
+};
+
+static const sph2d_plugin_descriptor pn_plugin = {
+    SPH2D_HEADER(sph2d_plugin_descriptor), .kind = SPH2D_KIND_CONTACT,
+    .kind_version = SPH2D_ABI_VERSION,
+    .id = "penalty", .version = "1.0.0",
+    .description = "spring-dashpot normal force with Coulomb friction where the "
+                   "surfaces overlap",
+    .reference = "Cundall P.A. & Strack O.D.L. (1979), A discrete numerical model for "
+                 "granular assemblies, Geotechnique 29:47-65 (linear spring-dashpot); "
+                 "the penalty contact Cebron & Sigrist section 4.1 set aside",
+    .params = pn_params, .create = pn_create, .destroy = pn_destroy,
+    .functions = &pn_functions, .get_extension = NULL,
 };
 SPH2D_DEFINE_SINGLE_ENTRY(pn_plugin)

@@ -112,7 +112,7 @@ static int rs_respond(void *state, const sph2d_contact_batch *batch, sph2d_conta
     for (size_t i = 0; i < batch->n; i++) {
         const sph2d_contact_pair *c = sph2d_contact_pair_at(batch, i);
         sph2d_contact_response *o = sph2d_contact_response_at(batch, out, i);
-        const sph2d_contact_side *a = &c->a, *b = &c->b;
+        const sph2d_contact_side *a = c->a, *b = c->b;
         const double nx = c->nx, ny = c->ny, tx = -ny, ty = nx;
         /* pressed on the other side: the relative acceleration of the loads along n <= 0 */
         double press = nx * (a->fx * a->inv_mass - b->fx * b->inv_mass) +
@@ -172,17 +172,22 @@ static const sph2d_param_spec rs_rot = {
                    "stops its slip on a wall (velocity and spin)"};
 static const sph2d_param_spec *const rs_params[] = {&rs_r, &rs_f, &rs_rot, NULL};
 
-static const sph2d_contact_plugin rs_plugin = {
-    .info = {SPH2D_HEADER(sph2d_contact_plugin), .kind = SPH2D_KIND_CONTACT, .required = 0,
-             .id = "restitution", .version = "1.0.0",
-             .description = "velocity projection v2.n = -r v1.n, v2.t = f v1.t, body moved out "
-                            "of the contact zone",
-             .reference = "Cebron D. & Sigrist J.-F., Toward a 2D SPH multiphysic code with "
-                          "solid-solid & fluid interactions, section 4.1, eqs. 16-19",
-             .params = rs_params, .create = rs_create, .destroy = rs_destroy},
-    .resolve = NULL,
+static const sph2d_contact_functions rs_functions = {
+    SPH2D_HEADER(sph2d_contact_functions),
     .mode = SPH2D_CONTACT_IMPULSE,
     .flags = SPH2D_CONTACT_SHIFTS,
     .respond = rs_respond,
+};
+
+static const sph2d_plugin_descriptor rs_plugin = {
+    SPH2D_HEADER(sph2d_plugin_descriptor), .kind = SPH2D_KIND_CONTACT,
+    .kind_version = SPH2D_ABI_VERSION,
+    .id = "restitution", .version = "1.0.0",
+    .description = "velocity projection v2.n = -r v1.n, v2.t = f v1.t, body moved out "
+                   "of the contact zone",
+    .reference = "Cebron D. & Sigrist J.-F., Toward a 2D SPH multiphysic code with "
+                 "solid-solid & fluid interactions, section 4.1, eqs. 16-19",
+    .params = rs_params, .create = rs_create, .destroy = rs_destroy,
+    .functions = &rs_functions, .get_extension = NULL,
 };
 SPH2D_DEFINE_SINGLE_ENTRY(rs_plugin)

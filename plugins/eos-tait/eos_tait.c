@@ -3,6 +3,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "sph2d/plugin.h"
 
@@ -172,9 +173,11 @@ tait_int_loop(const tait_state *s, int g, size_t n, const double *restrict rho,
 
 /* One pass computes every output and notes whether any input was out of the domain; the
  * rare failure is then explained by a second look. */
-static int tait_pressure(void *state, size_t n, const double *rho, double *p, double *c)
+static int tait_pressure(void *state, const sph2d_eos_block *block, double *p, double *c)
 {
     const tait_state *s = state;
+    const size_t n = block->n;
+    const double *rho = block->in;
     int bad = 0;
     if (s->int_gamma > 0) {
         bad = s->int_gamma == 7 ? tait_int_loop(s, 7, n, rho, p, c)
@@ -191,9 +194,11 @@ static int tait_pressure(void *state, size_t n, const double *rho, double *p, do
     return bad ? tait_bad_density(s, n, rho) : SPH2D_OK;
 }
 
-static int tait_density(void *state, size_t n, const double *p, double *rho)
+static int tait_density(void *state, const sph2d_eos_block *block, double *rho)
 {
     const tait_state *s = state;
+    const size_t n = block->n;
+    const double *p = block->in;
     for (size_t i = 0; i < n; i++) {
         double u = (p[i] - s->p0) * s->inv_b; /* (rho/rho0)^gamma - 1 */
         if (!(u > -1.0) || !isfinite(u)) {
@@ -209,9 +214,11 @@ static int tait_density(void *state, size_t n, const double *p, double *rho)
     return SPH2D_OK;
 }
 
-static int tait_internal_energy(void *state, size_t n, const double *rho, double *e)
+static int tait_internal_energy(void *state, const sph2d_eos_block *block, double *e)
 {
     const tait_state *s = state;
+    const size_t n = block->n;
+    const double *rho = block->in;
     const double t = s->gamma - 1.0;
     for (size_t i = 0; i < n; i++) {
         if (!tait_rho_ok(rho[i]))
@@ -222,6 +229,18 @@ static int tait_internal_energy(void *state, size_t n, const double *rho, double
         e[i] = s->b * s->inv_rho0 * g + (s->p0 - s->b) * d / (s->rho0 * rho[i]);
     }
     return SPH2D_OK;
+}
+
+/* The internal energy, as the extension SPH2D_EXT_EOS_INTERNAL_ENERGY. */
+static const sph2d_eos_internal_energy_ext tait_internal_energy_ext = {
+    SPH2D_HEADER(sph2d_eos_internal_energy_ext),
+    .internal_energy = tait_internal_energy,
+};
+
+static const void *tait_extension(void *state, const char *id)
+{
+    (void)state;
+    return strcmp(id, SPH2D_EXT_EOS_INTERNAL_ENERGY) == 0 ? &tait_internal_energy_ext : NULL;
 }
 
 static const sph2d_param_spec tait_rho0 = {
@@ -243,18 +262,23 @@ static const sph2d_param_spec tait_p0 = {
 static const sph2d_param_spec *const tait_params[] = {&tait_rho0, &tait_c0, &tait_gamma,
                                                       &tait_p0, NULL};
 
-static const sph2d_eos_plugin tait_plugin = {
-    .info = {SPH2D_HEADER(sph2d_eos_plugin), .kind = SPH2D_KIND_EOS, .required = 0,
-             .id = "tait", .version = "1.1.0",
-             .description = "Tait EOS p = B((rho/rho0)^gamma - 1) + p0, B = rho0 c0^2/gamma",
-             .reference = "Cebron D., Sigrist J.-F., Toward a 2D SPH multiphysic code with "
-                          "solid-solid & fluid interactions, eq. 13 (after Monaghan 1994, "
-                          "J. Comput. Phys. 110:399; Batchelor 1967)",
-             .params = tait_params, .create = tait_create, .destroy = tait_destroy},
+static const sph2d_eos_functions tait_functions = {
+    SPH2D_HEADER(sph2d_eos_functions),
     .reference = tait_reference,
     .pressure = tait_pressure,
     .density = tait_density,
-    .internal_energy = tait_internal_energy,
+};
+
+static const sph2d_plugin_descriptor tait_plugin = {
+    SPH2D_HEADER(sph2d_plugin_descriptor), .kind = SPH2D_KIND_EOS,
+    .kind_version = SPH2D_ABI_VERSION,
+    .id = "tait", .version = "1.1.0",
+    .description = "Tait EOS p = B((rho/rho0)^gamma - 1) + p0, B = rho0 c0^2/gamma",
+    .reference = "Cebron D., Sigrist J.-F., Toward a 2D SPH multiphysic code with "
+                 "solid-solid & fluid interactions, eq. 13 (after Monaghan 1994, "
+                 "J. Comput. Phys. 110:399; Batchelor 1967)",
+    .params = tait_params, .create = tait_create, .destroy = tait_destroy,
+    .functions = &tait_functions, .get_extension = tait_extension,
 };
 
 SPH2D_DEFINE_SINGLE_ENTRY(tait_plugin)

@@ -56,16 +56,22 @@ static int cubic_evaluate(void *state, size_t n, const double *q, double *w, dou
     return SPH2D_OK;
 }
 
-static const sph2d_kernel_plugin cubic_plugin = {
-    .info = {SPH2D_HEADER(sph2d_kernel_plugin), .kind = SPH2D_KIND_KERNEL, .required = 0,
-             .id = "cubic", .version = "1.0.0",
-             .description = "cubic B-spline (M4), support 2h, C2",
-             .reference = "Monaghan J.J., Lattanzio J.C. (1985), A refined particle method for "
-                          "astrophysical problems, A&A 149:135-143; cubic B-spline, "
-                          "2D normalisation 10/(7 pi h^2)",
-             .params = NULL, .create = cubic_create, .destroy = cubic_destroy},
+static const sph2d_kernel_functions cubic_functions = {
+    SPH2D_HEADER(sph2d_kernel_functions),
     .support = cubic_support,
     .evaluate = cubic_evaluate,
+};
+
+static const sph2d_plugin_descriptor cubic_plugin = {
+    SPH2D_HEADER(sph2d_plugin_descriptor), .kind = SPH2D_KIND_KERNEL,
+    .kind_version = SPH2D_ABI_VERSION,
+    .id = "cubic", .version = "1.0.0",
+    .description = "cubic B-spline (M4), support 2h, C2",
+    .reference = "Monaghan J.J., Lattanzio J.C. (1985), A refined particle method for "
+                 "astrophysical problems, A&A 149:135-143; cubic B-spline, "
+                 "2D normalisation 10/(7 pi h^2)",
+    .params = NULL, .create = cubic_create, .destroy = cubic_destroy,
+    .functions = &cubic_functions, .get_extension = NULL,
 };
 
 SPH2D_DEFINE_SINGLE_ENTRY(cubic_plugin)

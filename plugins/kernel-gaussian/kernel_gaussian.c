@@ -50,16 +50,22 @@ static int gauss_evaluate(void *state, size_t n, const double *q, double *w, dou
     return SPH2D_OK;
 }
 
-static const sph2d_kernel_plugin gauss_plugin = {
-    .info = {SPH2D_HEADER(sph2d_kernel_plugin), .kind = SPH2D_KIND_KERNEL, .required = 0,
-             .id = "gaussian", .version = "1.0.0",
-             .description = "Gaussian exp(-q^2) truncated at 3h, renormalised to unit mass",
-             .reference = "Gingold R.A., Monaghan J.J. (1977), MNRAS 181:375; Monaghan J.J. (1992), "
-                          "Smoothed particle hydrodynamics, ARA&A 30:543; 2D: exp(-q^2)/(pi h^2), "
-                          "here cut at q = 3 and divided by 1 - exp(-9)",
-             .params = NULL, .create = gauss_create, .destroy = gauss_destroy},
+static const sph2d_kernel_functions gauss_functions = {
+    SPH2D_HEADER(sph2d_kernel_functions),
     .support = gauss_support,
     .evaluate = gauss_evaluate,
+};
+
+static const sph2d_plugin_descriptor gauss_plugin = {
+    SPH2D_HEADER(sph2d_plugin_descriptor), .kind = SPH2D_KIND_KERNEL,
+    .kind_version = SPH2D_ABI_VERSION,
+    .id = "gaussian", .version = "1.0.0",
+    .description = "Gaussian exp(-q^2) truncated at 3h, renormalised to unit mass",
+    .reference = "Gingold R.A., Monaghan J.J. (1977), MNRAS 181:375; Monaghan J.J. (1992), "
+                 "Smoothed particle hydrodynamics, ARA&A 30:543; 2D: exp(-q^2)/(pi h^2), "
+                 "here cut at q = 3 and divided by 1 - exp(-9)",
+    .params = NULL, .create = gauss_create, .destroy = gauss_destroy,
+    .functions = &gauss_functions, .get_extension = NULL,
 };
 
 SPH2D_DEFINE_SINGLE_ENTRY(gauss_plugin)

@@ -52,16 +52,22 @@ static int quad_evaluate(void *state, size_t n, const double *q, double *w, doub
     return SPH2D_ERR_DOMAIN;
 }
 
-static const sph2d_kernel_plugin quad_plugin = {
-    .info = {SPH2D_HEADER(sph2d_kernel_plugin), .kind = SPH2D_KIND_KERNEL, .required = 0,
-             .id = "quadratic", .version = "1.0.0",
-             .description = "quadratic kernel 3/(8 pi) (2 - q)^2, support 2h",
-             .reference = "Johnson G.R., Stryk R.A., Beissel S.R. (1996), SPH for high velocity "
-                          "impact computations, Comput. Methods Appl. Mech. Engrg. 139:347-373; "
-                          "W = 2/(pi h^2) (3/16 q^2 - 3/4 q + 3/4)",
-             .params = NULL, .create = quad_create, .destroy = quad_destroy},
+static const sph2d_kernel_functions quad_functions = {
+    SPH2D_HEADER(sph2d_kernel_functions),
     .support = quad_support,
     .evaluate = quad_evaluate,
+};
+
+static const sph2d_plugin_descriptor quad_plugin = {
+    SPH2D_HEADER(sph2d_plugin_descriptor), .kind = SPH2D_KIND_KERNEL,
+    .kind_version = SPH2D_ABI_VERSION,
+    .id = "quadratic", .version = "1.0.0",
+    .description = "quadratic kernel 3/(8 pi) (2 - q)^2, support 2h",
+    .reference = "Johnson G.R., Stryk R.A., Beissel S.R. (1996), SPH for high velocity "
+                 "impact computations, Comput. Methods Appl. Mech. Engrg. 139:347-373; "
+                 "W = 2/(pi h^2) (3/16 q^2 - 3/4 q + 3/4)",
+    .params = NULL, .create = quad_create, .destroy = quad_destroy,
+    .functions = &quad_functions, .get_extension = NULL,
 };
 
 SPH2D_DEFINE_SINGLE_ENTRY(quad_plugin)

@@ -49,16 +49,22 @@ static int wendland_evaluate(void *state, size_t n, const double *q, double *w, 
     return SPH2D_OK;
 }
 
-static const sph2d_kernel_plugin wendland_plugin = {
-    .info = {SPH2D_HEADER(sph2d_kernel_plugin), .kind = SPH2D_KIND_KERNEL, .required = 0,
-             .id = "wendland", .version = "1.0.0",
-             .description = "Wendland C2 kernel (quintic), support 2h",
-             .reference = "Wendland H. (1995), Piecewise polynomial, positive definite and "
-                          "compactly supported radial functions of minimal degree, Adv. Comput. "
-                          "Math. 4:389-396; phi_{3,1}, 2D normalisation 7/(4 pi h^2)",
-             .params = NULL, .create = wendland_create, .destroy = wendland_destroy},
+static const sph2d_kernel_functions wendland_functions = {
+    SPH2D_HEADER(sph2d_kernel_functions),
     .support = wendland_support,
     .evaluate = wendland_evaluate,
+};
+
+static const sph2d_plugin_descriptor wendland_plugin = {
+    SPH2D_HEADER(sph2d_plugin_descriptor), .kind = SPH2D_KIND_KERNEL,
+    .kind_version = SPH2D_ABI_VERSION,
+    .id = "wendland", .version = "1.0.0",
+    .description = "Wendland C2 kernel (quintic), support 2h",
+    .reference = "Wendland H. (1995), Piecewise polynomial, positive definite and "
+                 "compactly supported radial functions of minimal degree, Adv. Comput. "
+                 "Math. 4:389-396; phi_{3,1}, 2D normalisation 7/(4 pi h^2)",
+    .params = NULL, .create = wendland_create, .destroy = wendland_destroy,
+    .functions = &wendland_functions, .get_extension = NULL,
 };
 
 SPH2D_DEFINE_SINGLE_ENTRY(wendland_plugin)

@@ -69,8 +69,6 @@ static int av_query(void *state, sph2d_rheology_caps *caps)
         return av_fail(s->host, SPH2D_ERR_ABI, "artificial: the host's rheology caps are too small");
     caps->flags = SPH2D_RHEO_PAIR_TERMS;
     caps->max_kinematic_viscosity = 0.0;
-    if (SPH2D_HAS_FIELD(sph2d_rheology_caps, caps->struct_size, artificial_stress_n))
-        caps->artificial_stress_n = 0.0;
     return SPH2D_OK;
 }
 
@@ -122,17 +120,22 @@ static const sph2d_param_spec av_eta2 = {
     .unit = "1", .description = "eta^2/h^2, keeps mu finite as r -> 0 (the 0.01 h^2 term)"};
 static const sph2d_param_spec *const av_params[] = {&av_alpha, &av_beta, &av_eta2, NULL};
 
-static const sph2d_rheology_plugin av_plugin = {
-    .info = {SPH2D_HEADER(sph2d_rheology_plugin), .kind = SPH2D_KIND_RHEOLOGY, .required = 0,
-             .id = "artificial", .version = "1.0.0",
-             .description = "Monaghan artificial viscosity Pi_ab (alpha, beta), inviscid stress",
-             .reference = "Monaghan J.J. (1992), Smoothed particle hydrodynamics, ARA&A "
-                          "30:543-574, artificial viscosity Pi_ab; the Pi_ab of eq. 12 in Cebron "
-                          "& Sigrist",
-             .params = av_params, .create = av_create, .destroy = av_destroy},
+static const sph2d_rheology_functions av_functions = {
+    SPH2D_HEADER(sph2d_rheology_functions),
     .query = av_query,
     .pair_terms = av_pair_terms,
-    .stress = NULL,
+};
+
+static const sph2d_plugin_descriptor av_plugin = {
+    SPH2D_HEADER(sph2d_plugin_descriptor), .kind = SPH2D_KIND_RHEOLOGY,
+    .kind_version = SPH2D_ABI_VERSION,
+    .id = "artificial", .version = "1.0.0",
+    .description = "Monaghan artificial viscosity Pi_ab (alpha, beta), inviscid stress",
+    .reference = "Monaghan J.J. (1992), Smoothed particle hydrodynamics, ARA&A "
+                 "30:543-574, artificial viscosity Pi_ab; the Pi_ab of eq. 12 in Cebron "
+                 "& Sigrist",
+    .params = av_params, .create = av_create, .destroy = av_destroy,
+    .functions = &av_functions, .get_extension = NULL,
 };
 
 SPH2D_DEFINE_SINGLE_ENTRY(av_plugin)
