@@ -139,7 +139,7 @@ static int parse(int argc, char **argv, options *o)
 }
 
 /* The spec of parameter `name` (length len) that plugin p declares, or NULL. */
-static const sph2d_param_spec *spec_of(const sph2d_plugin_info *p, const char *name, size_t len)
+static const sph2d_param_spec *spec_of(const sph2d_plugin_descriptor *p, const char *name, size_t len)
 {
     for (size_t k = 0; p->params && p->params[k]; k++)
         if (strlen(p->params[k]->name) == len && strncmp(p->params[k]->name, name, len) == 0)
@@ -174,7 +174,7 @@ static int set_one(sph2d_paramset *ps, const sph2d_param_spec *sp, const char *v
 }
 
 /* The --set values plugin p declares, into ps.  0, 2 or 1 as set_one. */
-static int params_for(const options *o, const sph2d_plugin_info *p, sph2d_paramset *ps)
+static int params_for(const options *o, const sph2d_plugin_descriptor *p, sph2d_paramset *ps)
 {
     for (size_t k = 0; k < o->n_set; k++) {
         const char *eq = strchr(o->set[k], '=');
@@ -189,7 +189,7 @@ static int params_for(const options *o, const sph2d_plugin_info *p, sph2d_params
 /* ------------------------------------------------------------------ the command */
 
 /* Plugin k of the registry is one to check. */
-static int selected(const options *o, const sph2d_plugin_info *p)
+static int selected(const options *o, const sph2d_plugin_descriptor *p)
 {
     return o->id == NULL || strcmp(p->id, o->id) == 0;
 }
@@ -210,7 +210,7 @@ static int check_selection(const options *o, const sph2d_registry *r)
     for (size_t s = 0; s < o->n_set; s++) {
         size_t len = (size_t)(strchr(o->set[s], '=') - o->set[s]), known = 0;
         for (size_t k = 0; k < sph2d_registry_count(r); k++) {
-            const sph2d_plugin_info *p = sph2d_registry_get(r, k, NULL);
+            const sph2d_plugin_descriptor *p = sph2d_registry_get(r, k, NULL);
             known += selected(o, p) && spec_of(p, o->set[s], len) != NULL;
         }
         if (known == 0) {
@@ -224,7 +224,7 @@ static int check_selection(const options *o, const sph2d_registry *r)
 
 /* Creates plugin p with its --set values and runs its kind's checks.  0, or the exit code of
  * a failure to create it (2, or 1 out of memory). */
-static int check_one(options *o, sph2d_registry *r, const sph2d_plugin_info *p, int *failed)
+static int check_one(options *o, sph2d_registry *r, const sph2d_plugin_descriptor *p, int *failed)
 {
     sph2d_plugin_choice choice = {{0}, NULL, sph2d_paramset_create()};
     if (choice.params == NULL)
@@ -278,7 +278,7 @@ int cmd_check_plugin(int argc, char **argv)
     rc = check_selection(&o, r);
     int failed = 0;
     for (size_t k = 0; rc == 0 && k < sph2d_registry_count(r); k++) {
-        const sph2d_plugin_info *p = sph2d_registry_get(r, k, NULL);
+        const sph2d_plugin_descriptor *p = sph2d_registry_get(r, k, NULL);
         if (selected(&o, p))
             rc = check_one(&o, r, p, &failed);
     }

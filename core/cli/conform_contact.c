@@ -43,7 +43,7 @@ typedef struct disc {
 
 typedef struct cont {
     conform_ctx *c;
-    const sph2d_contact_plugin *law;
+    const sph2d_contact_functions *law;
     void *st;
     double g;       /* gravity along y: 0 or -GRAVITY */
     double t;
@@ -57,25 +57,29 @@ typedef struct cont {
 /* The contact of the disc with the wall y = 0 (its face), as contact_detect.c finds it: gap =
  * distance of the outline from the face (< 0 overlapping), the contact point the outline's
  * lowest point, n = e_y from the wall towards the body; pushed when gap < dx.  The sides as
- * side_of_body() fills them: the load without contact is gravity (no fluid here). */
-static int find_contact(const cont *k, const disc *d, sph2d_contact_pair *p)
+ * side_of_body() fills them, into sides[0] (the disc) and sides[1] (the wall), at which the
+ * pair points: the load without contact is gravity (no fluid here); both of material 0. */
+static int find_contact(const cont *k, const disc *d, sph2d_contact_pair *p,
+                        sph2d_contact_side sides[2])
 {
     double gap = d->y - RADIUS;
     if (!(gap < DX))
         return 0;
     memset(p, 0, sizeof *p);
-    p->px = d->x, p->py = d->y - RADIUS, p->nx = 0.0, p->ny = 1.0, p->gap = gap;
-    p->a = (sph2d_contact_side){0, 1, d->x, d->y, d->vx, d->vy, d->om, 1.0 / MASS, 1.0 / INERTIA,
-                                0.0, MASS * k->g, 0.0};
-    p->b = (sph2d_contact_side){SPH2D_CONTACT_WALL, 0, p->px, p->py, 0, 0, 0, 0, 0, 0, 0, 0};
+    *p = (sph2d_contact_pair){SPH2D_HEADER(sph2d_contact_pair), d->x, d->y - RADIUS, 0.0, 1.0, gap,
+                              &sides[0], &sides[1]};
+    sides[0] = (sph2d_contact_side){SPH2D_HEADER(sph2d_contact_side), 0, 1, 0, 0, d->x, d->y, d->vx,
+                                    d->vy, d->om, 1.0 / MASS, 1.0 / INERTIA, 0.0, MASS * k->g, 0.0};
+    sides[1] = (sph2d_contact_side){SPH2D_HEADER(sph2d_contact_side), SPH2D_CONTACT_WALL, 0, 0, 0,
+                                    p->px, p->py, 0, 0, 0, 0, 0, 0, 0, 0};
     return 1;
 }
 
 /* The response prefilled as call_law() does: the pair's velocities, the rest zero. */
 static void prefill(const sph2d_contact_pair *p, sph2d_contact_response *o)
 {
-    *o = (sph2d_contact_response){0, 0, p->a.vx, p->a.vy, p->a.omega, p->b.vx, p->b.vy,
-                                  p->b.omega, 0, 0, 0, 0, 0, 0, 0};
+    *o = (sph2d_contact_response){SPH2D_HEADER(sph2d_contact_response), 0, 0, p->a->vx, p->a->vy,
+                                  p->a->omega, p->b->vx, p->b->vy, p->b->omega, 0, 0, 0, 0, 0, 0, 0};
 }
 
 /* respond() on a batch of n pairs at the given strides; checks the status and that every
@@ -109,9 +113,10 @@ static int respond(cont *k, const void *pairs, size_t psize, void *out, size_t o
 static int evaluate(cont *k, disc *d, uint32_t stage)
 {
     sph2d_contact_pair p;
+    sph2d_contact_side sides[2];
     sph2d_contact_response o;
     d->fx = d->fy = d->tq = 0.0;
-    if (k->law->mode != SPH2D_CONTACT_FORCE || !find_contact(k, d, &p))
+    if (k->law->mode != SPH2D_CONTACT_FORCE || !find_contact(k, d, &p, sides))
         return 0;
     k->min_gap = fmin(k->min_gap, p.gap);
     prefill(&p, &o);
@@ -129,8 +134,9 @@ static int evaluate(cont *k, disc *d, uint32_t stage)
 static int impulse(cont *k, disc *d)
 {
     sph2d_contact_pair p;
+    sph2d_contact_side sides[2];
     sph2d_contact_response o;
-    if (k->law->mode != SPH2D_CONTACT_IMPULSE || !find_contact(k, d, &p))
+    if (k->law->mode != SPH2D_CONTACT_IMPULSE || !find_contact(k, d, &p, sides))
         return 0;
     prefill(&p, &o);
     if (respond(k, &p, sizeof p, &o, sizeof o, 1, 0) != 0)
@@ -302,6 +308,7 @@ static size_t batch_independence(cont *k)
     const size_t ps = sizeof(sph2d_contact_pair) + PAD, os = sizeof(sph2d_contact_response) + PAD;
     const double gaps[3] = {0.3 * DX, -0.05 * DX, -0.2 * DX}, vys[3] = {0.5, -1.0, -2.0};
     char *pairs = calloc(3, ps), *outs = calloc(3, os); /* allocated: no declared type */
+    sph2d_contact_side sides[3][2];
     size_t diff = 0;
     if (pairs == NULL || outs == NULL) {
         snprintf(k->detail, sizeof k->detail, "out of memory for a batch of 3 contacts");
@@ -311,7 +318,7 @@ static size_t batch_independence(cont *k)
     for (int i = 0; !k->failed && i < 3; i++) {
         disc d = {0.01 * i, RADIUS + gaps[i], 0.0, 0.3, vys[i], 5.0, 0, 0, 0};
         sph2d_contact_pair *p = (sph2d_contact_pair *)(void *)(pairs + i * ps);
-        find_contact(k, &d, p);
+        find_contact(k, &d, p, sides[i]);
         prefill(p, (sph2d_contact_response *)(void *)(outs + i * os));
     }
     if (!k->failed) {
@@ -354,7 +361,7 @@ static void check_determinism(cont *k)
 
 void conform_contact(conform_ctx *c)
 {
-    cont k = {c, (const sph2d_contact_plugin *)sph2d_instance_info(c->inst),
+    cont k = {c, sph2d_instance_functions(c->inst),
               sph2d_instance_state(c->inst), 0.0, 0.0, INFINITY, 0, ""};
     check_penetration(&k);
     check_energy(&k);

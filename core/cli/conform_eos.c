@@ -31,7 +31,8 @@
 
 typedef struct eos {
     conform_ctx *c;
-    const sph2d_eos_plugin *e;
+    const sph2d_eos_functions *e;
+    const sph2d_eos_internal_energy_ext *ie; /* its internal energy extension, or NULL */
     void *st;
     double rho0, c0, p0;
     int has_p0;
@@ -39,6 +40,13 @@ typedef struct eos {
 } eos;
 
 /* ------------------------------------------------------------------ calls */
+
+/* The block of an EOS call on n values `in`, of material 0 (as the host makes it). */
+static sph2d_eos_block block_of(size_t n, const double *in)
+{
+    sph2d_eos_block b = {SPH2D_HEADER(sph2d_eos_block), n, 0, in};
+    return b;
+}
 
 /* Names the first non-finite of n outputs x (the input `in` of that name), or returns 0. */
 static int nonfinite(eos *s, const char *call, const char *out, size_t n, const double *x,
@@ -60,7 +68,8 @@ static int press(eos *s, size_t n, const double *rho, double *p, double *c)
         if (c)
             c[i] = NAN;
     }
-    int rc = s->e->pressure(s->st, n, rho, p, c);
+    const sph2d_eos_block b = block_of(n, rho);
+    int rc = s->e->pressure(s->st, &b, p, c);
     if (rc != SPH2D_OK) {
         conform_call_failed(s->c, rc, "pressure", s->detail);
         return 1;
@@ -71,12 +80,15 @@ static int press(eos *s, size_t n, const double *rho, double *p, double *c)
 
 /* A call of one input and one output array (density(), internal_energy()), the output
  * prefilled with NaN: 0, or 1 with s->detail saying what it returned. */
-static int call1(eos *s, conform_fn fn, const char *call, const char *outname, size_t n,
+typedef int (*eos_call)(void *state, const sph2d_eos_block *block, double *out);
+
+static int call1(eos *s, eos_call fn, const char *call, const char *outname, size_t n,
                  const double *in, const char *inname, double *out)
 {
     for (size_t i = 0; i < n; i++)
         out[i] = NAN;
-    int rc = fn(s->st, n, in, out);
+    const sph2d_eos_block b = block_of(n, in);
+    int rc = fn(s->st, &b, out);
     if (rc != SPH2D_OK) {
         conform_call_failed(s->c, rc, call, s->detail);
         return 1;
@@ -91,7 +103,7 @@ static int dens(eos *s, size_t n, const double *p, double *rho)
 
 static int energy(eos *s, size_t n, const double *rho, double *e)
 {
-    return call1(s, s->e->internal_energy, "internal_energy", "e", n, rho, "rho", e);
+    return call1(s, s->ie->internal_energy, "internal_energy", "e", n, rho, "rho", e);
 }
 
 /* The densities of the range, rho0 (RHO_LO + k (RHO_HI - RHO_LO) / (N_RHO - 1)). */
@@ -131,7 +143,7 @@ static int check_reference(eos *s)
  * spec's default), else 0. */
 static void background(eos *s)
 {
-    const sph2d_plugin_info *info = sph2d_instance_info(s->c->inst);
+    const sph2d_plugin_descriptor *info = sph2d_instance_descriptor(s->c->inst);
     for (size_t k = 0; info->params && info->params[k]; k++)
         if (strcmp(info->params[k]->name, "p0") == 0) {
             s->has_p0 = 1;
@@ -167,10 +179,10 @@ static void check_finite(eos *s)
     static double rho[N_RHO], p[N_RHO], c[N_RHO], r[N_RHO], e[N_RHO];
     range(s, rho);
     int bad = press(s, N_RHO, rho, p, c) || dens(s, N_RHO, p, r) ||
-              (s->e->internal_energy && energy(s, N_RHO, rho, e));
+              (s->ie && energy(s, N_RHO, rho, e));
     if (!bad)
         snprintf(s->detail, sizeof s->detail, "p, c, density(p)%s finite at %d densities in "
-                 "[%g, %g] rho0", s->e->internal_energy ? ", e" : "", N_RHO, RHO_LO, RHO_HI);
+                 "[%g, %g] rho0", s->ie ? ", e" : "", N_RHO, RHO_LO, RHO_HI);
     conform_row(s->c, "finite", bad, 0.0, bad ? CONFORM_FAIL : CONFORM_PASS, s->detail);
 }
 
@@ -261,9 +273,10 @@ static int p_over_rho2(void *user, size_t n, const double *rho, double *y)
 static void check_energy(eos *s)
 {
     conform_begin(s->c, "internal_energy");
-    if (s->e->internal_energy == NULL) {
+    if (s->ie == NULL) {
         conform_row(s->c, "internal_energy", NAN, NAN, CONFORM_NA,
-                    "not applicable: internal_energy() is not provided (the host integrates "
+                    "not applicable: the extension " SPH2D_EXT_EOS_INTERNAL_ENERGY " is not "
+                    "provided (the host integrates "
                     "p/rho^2 itself)");
         return;
     }
@@ -306,15 +319,16 @@ static void check_domain(eos *s)
         for (int batch = 0; batch < 2; batch++)
             for (int withc = 0; withc < 2; withc++) {
                 double rho[3] = {s->rho0, bad[k], s->rho0}, p[3], c[3];
-                int rc = batch ? s->e->pressure(s->st, 3, rho, p, withc ? c : NULL)
-                               : s->e->pressure(s->st, 1, rho + 1, p, withc ? c : NULL);
+                const sph2d_eos_block b = batch ? block_of(3, rho) : block_of(1, rho + 1);
+                int rc = s->e->pressure(s->st, &b, p, withc ? c : NULL);
                 if (rc != SPH2D_ERR_DOMAIN && wrong++ == 0)
                     snprintf(first, sizeof first, "pressure() at rho = %s%s%s returned %d (%s)", name[k],
                              batch ? " among valid densities" : "", withc ? " with c" : "", rc,
                              sph2d_status_name(rc));
             }
     double pn = NAN, r;
-    int rc = s->e->density(s->st, 1, &pn, &r);
+    const sph2d_eos_block bn = block_of(1, &pn);
+    int rc = s->e->density(s->st, &bn, &r);
     if (rc != SPH2D_ERR_DOMAIN && wrong++ == 0)
         snprintf(first, sizeof first, "density() at p = NaN returned %d (%s)", rc, sph2d_status_name(rc));
     if (wrong)
@@ -368,8 +382,9 @@ static const char *const AFTER_REFERENCE[] = {"background_pressure", "finite", "
 
 void conform_eos(conform_ctx *c)
 {
-    eos s = {c, (const sph2d_eos_plugin *)sph2d_instance_info(c->inst), sph2d_instance_state(c->inst),
-             NAN, NAN, 0.0, 0, ""};
+    eos s = {c, sph2d_instance_functions(c->inst),
+             sph2d_instance_extension(c->inst, SPH2D_EXT_EOS_INTERNAL_ENERGY),
+             sph2d_instance_state(c->inst), NAN, NAN, 0.0, 0, ""};
     if (check_reference(&s) != 0) {
         for (size_t i = 0; i < sizeof AFTER_REFERENCE / sizeof AFTER_REFERENCE[0]; i++)
             conform_row(c, AFTER_REFERENCE[i], NAN, NAN, CONFORM_NA,

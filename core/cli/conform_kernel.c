@@ -39,7 +39,7 @@
 
 typedef struct kern {
     conform_ctx *c;
-    const sph2d_kernel_plugin *k;
+    const sph2d_kernel_functions *k;
     void *st;
     double qmax;
     char detail[CONFORM_DETAIL];
@@ -453,7 +453,7 @@ static const char *const AFTER_SUPPORT[] = {"normalisation", "compact_support", 
 
 void conform_kernel(conform_ctx *c)
 {
-    kern k = {c, (const sph2d_kernel_plugin *)sph2d_instance_info(c->inst),
+    kern k = {c, sph2d_instance_functions(c->inst),
               sph2d_instance_state(c->inst), NAN, ""};
     if (check_support(&k) != 0) {
         for (size_t i = 0; i < sizeof AFTER_SUPPORT / sizeof AFTER_SUPPORT[0]; i++)

@@ -41,15 +41,19 @@ typedef struct blk {
     double xb[NB], yb[NB], vxb[NB], vyb[NB], rhob[NB];
     double dx[NB], dy[NB], r2[NB], dvx[NB], dvy[NB], rho_b[NB], p_b[NB], c_b[NB], m_b[NB], f[NB];
     uint8_t kind_b[NB];
+    int32_t material_b[NB]; /* 0: one material, as the host has today */
     double p_a, c_a;
     double pi[NB], visc[NB];
 } blk;
 
 typedef struct rheo {
     conform_ctx *c;
-    const sph2d_rheology_plugin *r;
+    const sph2d_rheology_functions *r;
+    const sph2d_rheology_stress_ext *sx;             /* sph2d.rheology.stress/1, or NULL */
+    const sph2d_rheology_artificial_stress_ext *ax; /* sph2d.rheology.artificial_stress/1 */
     void *st;
     sph2d_rheology_caps caps;
+    sph2d_stress_caps scaps; /* the stress extension's query(), with sx */
     uint64_t seed;
     char detail[CONFORM_DETAIL];
 } rheo;
@@ -141,6 +145,7 @@ static void blk_fill(blk *b)
         b->m_b[i] = RHO0 * DX * DX;
         b->f[i] = cubic_f(sqrt(b->r2[i]));
         b->kind_b[i] = SPH2D_PARTICLE_FLUID;
+        b->material_b[i] = 0;
     }
 }
 
@@ -153,7 +158,7 @@ static int blk_terms_range(rheo *r, blk *b, size_t i0, size_t n)
     sph2d_pair_block pb = {SPH2D_HEADER(sph2d_pair_block), n, H, b->rhoa, b->p_a, b->c_a,
                            SPH2D_PARTICLE_FLUID, 0, b->dx + i0, b->dy + i0, b->r2 + i0,
                            b->dvx + i0, b->dvy + i0, b->rho_b + i0, b->p_b + i0, b->c_b + i0,
-                           b->m_b + i0, b->f + i0, b->kind_b + i0};
+                           b->m_b + i0, b->f + i0, b->kind_b + i0, b->material_b + i0};
     sph2d_pair_terms out = {SPH2D_HEADER(sph2d_pair_terms), b->pi + i0, b->visc + i0};
     int rc = r->r->pair_terms(r->st, &pb, &out);
     if (rc != SPH2D_OK) {
@@ -204,31 +209,47 @@ static void row_failed_call(rheo *r, const char *check, double tol)
 
 /* ------------------------------------------------------------------ caps */
 
-/* query(): known flags, each call it announces present, a finite viscosity bound >= 0. */
+/* query(): known flags, each call it announces present, a finite viscosity bound >= 0; the
+ * stress extension's query() with known flags; the artificial stress's exponent finite. */
 static int check_caps(rheo *r)
 {
     conform_begin(r->c, "caps");
-    r->caps = (sph2d_rheology_caps){SPH2D_HEADER(sph2d_rheology_caps), 0, 0, 0.0, 0.0};
+    r->caps = (sph2d_rheology_caps){SPH2D_HEADER(sph2d_rheology_caps), 0, 0, 0.0};
+    r->scaps = (sph2d_stress_caps){SPH2D_HEADER(sph2d_stress_caps), 0, 0};
     int rc = r->r->query(r->st, &r->caps);
+    const char *failed = "query";
+    if (rc == SPH2D_OK && r->sx != NULL) {
+        rc = r->sx->query(r->st, &r->scaps);
+        failed = "the stress extension's query";
+    }
+    double n_art = 0.0;
+    if (rc == SPH2D_OK && r->ax != NULL) {
+        rc = r->ax->exponent(r->st, &n_art);
+        failed = "the artificial stress extension's exponent";
+    }
     if (rc != SPH2D_OK) {
-        conform_call_failed(r->c, rc, "query", r->detail);
+        conform_call_failed(r->c, rc, failed, r->detail);
         row_failed_call(r, "caps", 0.0);
         return 1;
     }
-    const uint32_t f = r->caps.flags, known = 0x1fu;
+    const uint32_t f = r->caps.flags, known = SPH2D_RHEO_PAIR_TERMS;
+    const uint32_t sf = r->scaps.flags, sknown = SPH2D_STRESS_NEEDS_GRADIENT | SPH2D_STRESS_RATE;
     const char *bad = (f & ~known) ? "unknown flag bits"
-                      : !(f & (SPH2D_RHEO_PAIR_TERMS | SPH2D_RHEO_STRESS)) ? "neither PAIR_TERMS nor STRESS"
+                      : !(f & SPH2D_RHEO_PAIR_TERMS) && r->sx == NULL
+                          ? "neither PAIR_TERMS nor the extension " SPH2D_EXT_RHEOLOGY_STRESS
                       : (f & SPH2D_RHEO_PAIR_TERMS) && !r->r->pair_terms ? "PAIR_TERMS without pair_terms()"
-                      : (f & SPH2D_RHEO_STRESS) && !r->r->stress ? "STRESS without stress()"
-                      : (f & (SPH2D_RHEO_STRESS_RATE | SPH2D_RHEO_ARTIFICIAL_STRESS | SPH2D_RHEO_NEEDS_GRADIENT)) &&
-                              !(f & SPH2D_RHEO_STRESS) ? "a stress flag without STRESS"
+                      : r->sx && !r->sx->stress ? "the stress extension without stress()"
+                      : (sf & ~sknown) ? "unknown stress flag bits"
+                      : r->ax && !r->ax->artificial_stress
+                          ? "the artificial stress extension without artificial_stress()"
                       : !(isfinite(r->caps.max_kinematic_viscosity) && r->caps.max_kinematic_viscosity >= 0.0)
                           ? "max_kinematic_viscosity not finite and >= 0"
-                      : (f & SPH2D_RHEO_ARTIFICIAL_STRESS) && !isfinite(r->caps.artificial_stress_n)
-                          ? "artificial_stress_n not finite"
+                      : r->ax && !isfinite(n_art) ? "the artificial stress exponent not finite"
                           : NULL;
-    snprintf(r->detail, sizeof r->detail, "flags 0x%x, max_kinematic_viscosity %g m2 s-1%s%s", f,
-             r->caps.max_kinematic_viscosity, bad ? ": " : "", bad ? bad : "");
+    snprintf(r->detail, sizeof r->detail, "flags 0x%x, max_kinematic_viscosity %g m2 s-1%s%s%s%s",
+             f, r->caps.max_kinematic_viscosity, r->sx ? ", stress extension flags " : "",
+             r->sx ? (sf & SPH2D_STRESS_RATE ? "RATE" : sf ? "NEEDS_GRADIENT" : "0") : "",
+             bad ? ": " : "", bad ? bad : "");
     conform_row(r->c, "caps", bad != NULL, 0.0, bad ? CONFORM_FAIL : CONFORM_PASS, r->detail);
     return bad != NULL;
 }
@@ -447,24 +468,22 @@ static void check_determinism(rheo *r)
 
 /* ------------------------------------------------------------------ stress checks */
 
-/* stress() at n particles of density rho0 with velocity gradients g (dudx, dudy, dvdx, dvdy,
- * n each) and current stress s (sxx, sxy, syy): out (sxx, sxy, syy) and nu (NaN when the law
- * gives none).  0, or 1 with r->detail. */
+/* stress() at n particles of density rho0 (material 0) with velocity gradients g (dudx, dudy,
+ * dvdx, dvdy, n each) and current stress s (sxx, sxy, syy; S_zz = 0): out (sxx, sxy, syy) and
+ * nu (0, as the host zeroes it, when the law gives none).  0, or 1 with r->detail. */
 static int stress_call(rheo *r, size_t n, const double *g, const double *s, double *out, double *nu)
 {
-    double rho[NB], p[NB], rr[3 * NB];
+    double rho[NB], p[NB], c[NB], szz[NB], outz[NB];
     for (size_t i = 0; i < n; i++)
-        rho[i] = RHO0, p[i] = 0.0, nu[i] = NAN;
+        rho[i] = RHO0, p[i] = 0.0, c[i] = C0, szz[i] = 0.0, outz[i] = NAN, nu[i] = 0.0;
     for (size_t i = 0; i < 3 * n; i++)
-        out[i] = NAN, rr[i] = 0.0;
-    int grad = (r->caps.flags & SPH2D_RHEO_NEEDS_GRADIENT) != 0;
-    int art = (r->caps.flags & SPH2D_RHEO_ARTIFICIAL_STRESS) != 0;
-    sph2d_particle_block pb = {SPH2D_HEADER(sph2d_particle_block), n, 0.0, 1e-4, H, rho, p,
+        out[i] = NAN;
+    int grad = (r->scaps.flags & SPH2D_STRESS_NEEDS_GRADIENT) != 0;
+    sph2d_particle_block pb = {SPH2D_HEADER(sph2d_particle_block), n, 0, 0.0, 1e-4, H, rho, p, c,
                                grad ? g : NULL, grad ? g + n : NULL, grad ? g + 2 * n : NULL,
-                               grad ? g + 3 * n : NULL, s, s + n, s + 2 * n};
-    sph2d_stress_out so = {SPH2D_HEADER(sph2d_stress_out), out, out + n, out + 2 * n,
-                           art ? rr : NULL, art ? rr + n : NULL, art ? rr + 2 * n : NULL, nu};
-    int rc = r->r->stress(r->st, &pb, &so);
+                               grad ? g + 3 * n : NULL, s, s + n, s + 2 * n, szz};
+    sph2d_stress_out so = {SPH2D_HEADER(sph2d_stress_out), out, out + n, out + 2 * n, outz, nu};
+    int rc = r->sx->stress(r->st, &pb, &so);
     if (rc != SPH2D_OK) {
         conform_call_failed(r->c, rc, "stress", r->detail);
         return 1;
@@ -472,6 +491,10 @@ static int stress_call(rheo *r, size_t n, const double *g, const double *s, doub
     size_t i = conform_first_nonfinite(3 * n, out);
     if (i < 3 * n) {
         snprintf(r->detail, sizeof r->detail, "stress() gave S = %g at particle %zu", out[i], i % n);
+        return 1;
+    }
+    if ((i = conform_first_nonfinite(n, outz)) < n) {
+        snprintf(r->detail, sizeof r->detail, "stress() gave S_zz = %g at particle %zu", outz[i], i);
         return 1;
     }
     return 0;
@@ -562,7 +585,7 @@ static void check_stress_objectivity(rheo *r)
 static void check_viscosity_stress(rheo *r)
 {
     conform_begin(r->c, "viscosity");
-    if (r->caps.flags & SPH2D_RHEO_STRESS_RATE) {
+    if (r->scaps.flags & SPH2D_STRESS_RATE) {
         conform_row(r->c, "viscosity", NAN, NAN, CONFORM_NA,
                     "not applicable: stress() returns a stress rate (an elastic law), no viscosity");
         return;
@@ -579,7 +602,7 @@ static void check_viscosity_stress(rheo *r)
         row_failed_call(r, "viscosity", TOL_VISC);
         return;
     }
-    double ax = 0.0, ay = 0.0, nua = isnan(nu[b.n]) ? r->caps.max_kinematic_viscosity : nu[b.n];
+    double ax = 0.0, ay = 0.0, nua = nu[b.n] == 0.0 ? r->caps.max_kinematic_viscosity : nu[b.n];
     const double inv2 = 1.0 / (RHO0 * RHO0);
     for (size_t i = 0; i < b.n; i++) {
         double sxx = (out[b.n] + out[i]) * inv2, sxy = (out[n + b.n] + out[n + i]) * inv2;
@@ -590,7 +613,7 @@ static void check_viscosity_stress(rheo *r)
     double e = nua > 0.0 ? fabs(ax / (2.0 * nua * k) - 1.0) + fabs(ay) / (2.0 * nua * k) : NAN;
     snprintf(r->detail, sizeof r->detail, "u = k y^2 (k = U/h^2): dv_a/dt = (%.6g, %.3g) m s-2 from "
              "the divergence of S, want (2 nu k, 0) = (%.6g, 0) with nu = %g (%s)", ax, ay,
-             2.0 * nua * k, nua, isnan(nu[b.n]) ? "caps.max_kinematic_viscosity" : "stress()'s nu");
+             2.0 * nua * k, nua, nu[b.n] == 0.0 ? "caps.max_kinematic_viscosity" : "stress()'s nu");
     conform_row(r->c, "viscosity", e, TOL_VISC, conform_le(e, TOL_VISC), r->detail);
 }
 
@@ -602,12 +625,19 @@ static const char *const PAIR_CHECKS[] = {"rigid_translation", "rigid_rotation",
 
 void conform_rheology(conform_ctx *c)
 {
-    rheo r = {c, (const sph2d_rheology_plugin *)sph2d_instance_info(c->inst),
-              sph2d_instance_state(c->inst), {0}, 0x9e3779b97f4a7c15ull, ""};
+    rheo r = {c,
+              sph2d_instance_functions(c->inst),
+              sph2d_instance_extension(c->inst, SPH2D_EXT_RHEOLOGY_STRESS),
+              sph2d_instance_extension(c->inst, SPH2D_EXT_RHEOLOGY_ARTIFICIAL_STRESS),
+              sph2d_instance_state(c->inst),
+              {0},
+              {0},
+              0x9e3779b97f4a7c15ull,
+              ""};
     if (check_caps(&r) != 0)
         return;
     const int pairs = (r.caps.flags & SPH2D_RHEO_PAIR_TERMS) != 0;
-    const int stress = (r.caps.flags & SPH2D_RHEO_STRESS) != 0;
+    const int stress = r.sx != NULL;
     const double w = U / H, rot[4] = {0, -w, w, 0}, shear[4] = {0, w, 0, 0};
     if (pairs) {
         check_translation(&r);

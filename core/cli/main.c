@@ -294,7 +294,7 @@ static int cmd_plugins(int argc, char **argv)
     printf("%-9s %-12s %-8s %-4s %s\n", "KIND", "ID", "VERSION", "ABI", "FILE");
     for (size_t k = 0; k < sph2d_registry_count(reg); k++) {
         const char *file = NULL;
-        const sph2d_plugin_info *p = sph2d_registry_get(reg, k, &file);
+        const sph2d_plugin_descriptor *p = sph2d_registry_get(reg, k, &file);
         printf("%-9s %-12s %-8s %u.%-2u %s\n", sph2d_kind_name((int)p->kind), p->id, p->version,
                SPH2D_ABI_MAJOR_OF(p->abi_version), SPH2D_ABI_MINOR_OF(p->abi_version), file);
         if (verbose) {
