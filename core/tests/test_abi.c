@@ -27,11 +27,13 @@ static void test_stock_plugins_load(void **st)
                    SPH2D_KIND_EOS,    SPH2D_KIND_RHEOLOGY, SPH2D_KIND_CONTACT, SPH2D_KIND_CONTACT};
     for (size_t k = 0; k < 8; k++) {
         const char *file = NULL;
-        const sph2d_plugin_info *p = sph2d_registry_find(r, kinds[k], ids[k][1], &file);
+        const sph2d_plugin_descriptor *p = sph2d_registry_find(r, kinds[k], ids[k][1], &file);
         assert_non_null(p);
         assert_string_equal(sph2d_kind_name((int)p->kind), ids[k][0]);
         assert_non_null(strstr(file, ".so"));
         assert_int_equal(SPH2D_ABI_MAJOR_OF(p->abi_version), SPH2D_ABI_MAJOR);
+        assert_int_equal(SPH2D_ABI_MAJOR_OF(p->kind_version), SPH2D_ABI_MAJOR);
+        assert_non_null(p->functions);
     }
     sph2d_registry_free(r);
 }
@@ -64,13 +66,27 @@ static void test_no_entry_symbol(void **st)
 static void test_abi_major_mismatch(void **st)
 {
     (void)st;
-    expect_refused("bad_major", "built for ABI 2.0, this host speaks ABI 1.");
+    expect_refused("bad_major", "built for ABI 3.0, this host speaks ABI 2.");
+    expect_refused("bad_kind_version", "kernel 'kind_version': descriptor kind_version 3.0, this "
+                   "host speaks ABI 2.");
+}
+
+/* An object built for ABI 1.x answers only a host of major 1: it is refused naming the version
+ * it was built for (the host asks again as a 1.2, 1.1 and 1.0 host) and how to rebuild it. */
+static void test_abi_1_object_refused(void **st)
+{
+    (void)st;
+    expect_refused("old_abi_1_2", "built for plugin ABI 1.2");
+    expect_refused("old_abi_1_2", "this host speaks ABI 2.0: rebuild it against plugin.h 2.0: "
+                   "docs/plugin-abi.md, Changes");
 }
 
 static void test_struct_too_small(void **st)
 {
     (void)st;
-    expect_refused("bad_small", "descriptor struct too small");
+    expect_refused("bad_small", "descriptor struct_size");
+    expect_refused("bad_small", "is smaller than ABI 2.0's");
+    expect_refused("small_functions", "kernel 'small_functions': functions struct_size");
 }
 
 static void test_unknown_kind(void **st)
@@ -144,11 +160,25 @@ static void test_create_failure(void **st)
     sph2d_registry_free(r);
 }
 
-/* A plugin requiring a host capability this host lacks is refused, not run wrong. */
+/* A plugin needing a host extension this host lacks refuses create() (plugin.h: it asks
+ * host->get_extension, which gives NULL for every id in 2.0), and is not run wrong. */
 static void test_required_capabilities(void **st)
 {
     (void)st;
-    expect_refused("needs_host", "requires host capabilities 0x100");
+    sph2d_registry *r = stock();
+    sph2d_plugin_choice c = choice("needs_host");
+    c.file = strdup(tu_path("tests/plugins/needs_host.so"));
+    sph2d_instance *in = NULL;
+    sph2d_error err = {0};
+    int rc = sph2d_instance_create(r, SPH2D_KIND_KERNEL, &c, "case.h5: /plugins/kernel", &in, &err);
+    assert_int_equal(rc, SPH2D_ERR_PLUGIN);
+    assert_null(in);
+    if (!strstr(err.message, "create() failed (unsupported)") ||
+        !strstr(err.message, "needs the host extension 'sph2d.host.example/1'"))
+        fail_msg("message: %s", err.message);
+    free(c.file);
+    sph2d_paramset_free(c.params);
+    sph2d_registry_free(r);
 }
 
 /* Parameter specs are checked when the object loads: size, name, default inside bounds. */
@@ -189,7 +219,7 @@ static double kernel_at_half(sph2d_registry *r, const char *file, const char *id
     int rc = sph2d_instance_create(r, SPH2D_KIND_KERNEL, &c, "test", &in, &err);
     if (rc != SPH2D_OK)
         fail_msg("%s: %s", id, err.message);
-    const sph2d_kernel_plugin *k = (const sph2d_kernel_plugin *)sph2d_instance_info(in);
+    const sph2d_kernel_functions *k = sph2d_instance_functions(in);
     double q = 0.5, w = NAN;
     assert_int_equal(k->evaluate(sph2d_instance_state(in), 1, &q, &w, NULL), SPH2D_OK);
     sph2d_instance_free(in);
@@ -206,10 +236,11 @@ static void test_newer_minor_version(void **st)
     sph2d_registry *r = stock();
     const char *file = NULL;
     assert_true(kernel_at_half(r, "tests/plugins/newer_minor.so", "newer_minor") > 0.3);
-    const sph2d_plugin_info *p = sph2d_registry_find(r, SPH2D_KIND_KERNEL, "newer_minor", &file);
+    const sph2d_plugin_descriptor *p =
+        sph2d_registry_find(r, SPH2D_KIND_KERNEL, "newer_minor", &file);
     assert_non_null(p);
     assert_int_equal(SPH2D_ABI_MINOR_OF(p->abi_version), 9);
-    assert_int_equal(p->struct_size, sizeof(sph2d_kernel_plugin) + 32);
+    assert_int_equal(p->struct_size, sizeof(sph2d_plugin_descriptor) + 32);
     assert_int_equal(sph2d_registry_refused_count(r), 0);
     sph2d_registry_free(r);
 }
@@ -466,7 +497,7 @@ static void test_descriptor_names_not_reused(void **st)
     r = sph2d_registry_create();
     assert_int_equal(sph2d_registry_load_file(r, tu_path("plugins/kernel-cubic.so"), &err), 0);
     assert_int_equal(sph2d_registry_count(r), 1);
-    const sph2d_plugin_info *cubic = sph2d_registry_find(r, SPH2D_KIND_KERNEL, "cubic", NULL);
+    const sph2d_plugin_descriptor *cubic = sph2d_registry_find(r, SPH2D_KIND_KERNEL, "cubic", NULL);
     assert_non_null(cubic);
     assert_null(sph2d_registry_find(r, SPH2D_KIND_KERNEL, "box", NULL));
     /* and it was still loaded through a descriptor of the checked file (another number), not
@@ -510,7 +541,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_stock_plugins_load),  cmocka_unit_test(test_no_entry_symbol),
-        cmocka_unit_test(test_abi_major_mismatch),  cmocka_unit_test(test_struct_too_small),
+        cmocka_unit_test(test_abi_major_mismatch),  cmocka_unit_test(test_abi_1_object_refused),
+        cmocka_unit_test(test_struct_too_small),
         cmocka_unit_test(test_unknown_kind),        cmocka_unit_test(test_duplicate_id),
         cmocka_unit_test(test_not_a_shared_object), cmocka_unit_test(test_two_plugins_in_one_object),
         cmocka_unit_test(test_create_failure),      cmocka_unit_test(test_parameter_checks),

@@ -323,7 +323,7 @@ static double probe_error(double dx, int quadratic)
             continue;
         double x = pa->x[k], y = pa->y[k];
         double p = 100.0 + 2000.0 * x - 500.0 * y + (quadratic ? 3e4 * (x - X) * (x - X) + 2e4 * (y - Y) * (y - Y) : 0.0);
-        assert_int_equal(s->eos_d->density(est, 1, &p, &pa->rho[k]), SPH2D_OK);
+        assert_int_equal(s->eos_d->density(est, &TU_EOS_BLOCK(1, &p), &pa->rho[k]), SPH2D_OK);
     }
     double got;
     sph2d_error err = {0};
@@ -371,7 +371,7 @@ static void test_outline_buoyancy(void **st)
     for (size_t k = 0; k < pa->n; k++)
         if (pa->kind[k] == SPH2D_FLUID) {
             double p = 1000.0 * g * (H - pa->y[k]);
-            assert_int_equal(s->eos_d->density(est, 1, &p, &pa->rho[k]), SPH2D_OK);
+            assert_int_equal(s->eos_d->density(est, &TU_EOS_BLOCK(1, &p), &pa->rho[k]), SPH2D_OK);
         }
     sph2d_body_sample out;
     sph2d_error err = {0};
@@ -439,7 +439,7 @@ static void test_outline_contact_line(void **st)
     void *est = sph2d_instance_state(s->eos);
     for (size_t k = 0; k < pa->n; k++)
         if (pa->kind[k] == SPH2D_FLUID) { /* compressed to p0 on the lattice: its volume stays dx^2 */
-            assert_int_equal(s->eos_d->density(est, 1, &p0, &pa->rho[k]), SPH2D_OK);
+            assert_int_equal(s->eos_d->density(est, &TU_EOS_BLOCK(1, &p0), &pa->rho[k]), SPH2D_OK);
             pa->mass[k] = pa->rho[k] * dx * dx;
         }
     sph2d_body_sample out;

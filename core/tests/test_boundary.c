@@ -103,7 +103,7 @@ static void lattice_check(double a_up)
     for (size_t k = 0; k < pa->n; k++) {
         if (pa->kind[k] == SPH2D_FLUID) {
             pa->p[k] = rho0 * geff * (H - pa->y[k]);
-            assert_int_equal(s->eos_d->density(est, 1, &pa->p[k], &pa->rho[k]), SPH2D_OK);
+            assert_int_equal(s->eos_d->density(est, &TU_EOS_BLOCK(1, &pa->p[k]), &pa->rho[k]), SPH2D_OK);
         } else {
             pa->p[k] = pa->rho[k] = pa->c[k] = -1.0; /* must all be overwritten */
         }
@@ -119,9 +119,9 @@ static void lattice_check(double a_up)
             continue;
         /* every wall particle gets a density from its pressure and a sound speed */
         double rho_w, c_w;
-        assert_int_equal(s->eos_d->density(est, 1, &pa->p[k], &rho_w), SPH2D_OK);
+        assert_int_equal(s->eos_d->density(est, &TU_EOS_BLOCK(1, &pa->p[k]), &rho_w), SPH2D_OK);
         assert_true(pa->rho[k] == rho_w);
-        assert_int_equal(s->eos_d->pressure(est, 1, &rho_w, &(double){0}, &c_w), SPH2D_OK);
+        assert_int_equal(s->eos_d->pressure(est, &TU_EOS_BLOCK(1, &rho_w), &(double){0}, &c_w), SPH2D_OK);
         assert_true(pa->c[k] == c_w);
         double x = pa->x[k], y = pa->y[k];
         if (y < 0.5 * dx && y > dx - sup && x >= dx + sup && x <= W - dx - sup) { /* floor particles under full fluid */
@@ -267,7 +267,7 @@ static void test_mdbc_static_lattice(void **st)
         }
         /* p and c from the EOS of that density */
         double pw, cw;
-        assert_int_equal(s->eos_d->pressure(sph2d_instance_state(s->eos), 1, &pa->rho[k], &pw, &cw), 0);
+        assert_int_equal(s->eos_d->pressure(sph2d_instance_state(s->eos), &TU_EOS_BLOCK(1, &pa->rho[k]), &pw, &cw), 0);
         assert_true(pa->p[k] == pw && pa->c[k] == cw);
     }
     print_message("mdbc lattice: %d wall particles checked, worst |rho - exact| = %.3g kg/m^3; %d dry\n",

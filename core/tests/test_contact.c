@@ -112,10 +112,16 @@ static void test_detect_floor(void **st)
     assert_true(fabs(p->gap - 0.3 * DX) < 0.2 * DX);
     assert_true(p->ny > 0.95 && fabs(p->nx) < 0.3);
     assert_true(fabs(p->py - 0.0) < 0.4 * DX);
-    assert_int_equal(p->a.body, 0);
-    assert_int_equal(p->b.body, SPH2D_CONTACT_WALL);
-    assert_true(p->a.movable && !p->b.movable && p->b.inv_mass == 0.0);
-    assert_true(fabs(p->a.inv_mass - 1.0) < 1e-15);
+    assert_int_equal(p->a->body, 0);
+    assert_int_equal(p->b->body, SPH2D_CONTACT_WALL);
+    assert_true(p->a->movable && !p->b->movable && p->b->inv_mass == 0.0);
+    assert_true(fabs(p->a->inv_mass - 1.0) < 1e-15);
+    /* 2.0: every element opens with its size and version, and the sides carry material 0 */
+    assert_int_equal(p->struct_size, sizeof(sph2d_contact_pair));
+    assert_int_equal(p->a->struct_size, sizeof(sph2d_contact_side));
+    assert_int_equal(p->b->abi_version, SPH2D_ABI_VERSION);
+    assert_int_equal(p->a->material, 0);
+    assert_int_equal(p->b->material, 0);
     s->bodies[0].gy += 1.2 * DX; /* gap 1.5 dx: out of range */
     assert_int_equal(sph2d_contacts_detect(s, &err), SPH2D_OK);
     assert_int_equal(s->ct.n, 0);
@@ -447,13 +453,13 @@ static void test_free_body_needs_outline(void **st)
     sph2d_registry_free(r);
 }
 
-/* A contact law built against ABI 1.0 (whose per-body call no host made) is refused with the
- * reason; one whose mode is neither impulse nor force too. */
-static void test_old_contact_layout_refused(void **st)
+/* A contact law whose function table is smaller than ABI 2.0's is refused with the reason;
+ * one whose mode is neither impulse nor force too. */
+static void test_bad_contact_table_refused(void **st)
 {
     (void)st;
-    const char *fx[] = {"tests/plugins/contact_v1_0.so", "tests/plugins/contact_badmode.so"};
-    const char *why[] = {"rebuild the law against 1.1", "mode 7 is neither"};
+    const char *fx[] = {"tests/plugins/contact_small.so", "tests/plugins/contact_badmode.so"};
+    const char *why[] = {"contact 'small': functions struct_size", "mode 7 is neither"};
     for (int q = 0; q < 2; q++) {
         sph2d_registry *r = sph2d_registry_create();
         sph2d_error err = {0};
@@ -479,7 +485,7 @@ int main(void)
         cmocka_unit_test(test_penalty_bounce),
         cmocka_unit_test(test_failing_law),
         cmocka_unit_test(test_free_body_needs_outline),
-        cmocka_unit_test(test_old_contact_layout_refused),
+        cmocka_unit_test(test_bad_contact_table_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

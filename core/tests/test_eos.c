@@ -11,17 +11,18 @@
             fail_msg("line %d: %s = %.17g, expected %.17g (tol %g)", __LINE__, #a, a_, b_, t_); \
     } while (0)
 
-static const sph2d_eos_plugin *tait(void)
+static const sph2d_plugin_descriptor *tait(void)
 {
-    const sph2d_eos_plugin *e =
-        (const sph2d_eos_plugin *)tu_plugin("eos-tait", SPH2D_KIND_EOS, "tait");
+    const sph2d_plugin_descriptor *e = tu_plugin("eos-tait", SPH2D_KIND_EOS, "tait");
     assert_non_null(e);
     return e;
 }
 
 /* One instance with its mock host (which must outlive it). */
 typedef struct inst {
-    const sph2d_eos_plugin *e;
+    const sph2d_plugin_descriptor *d;
+    const sph2d_eos_functions *e;
+    const sph2d_eos_internal_energy_ext *ie; /* its internal energy extension */
     tu_host_ctx ctx;
     sph2d_host host;
     void *st;
@@ -32,28 +33,31 @@ static inst *make(double gamma, double p0)
 {
     inst *in = calloc(1, sizeof *in);
     assert_non_null(in);
-    in->e = tait();
+    in->d = tait();
+    in->e = in->d->functions;
     tu_set(&in->ctx, "c0", 20.0);
     tu_set(&in->ctx, "rho0", 1000.0);
     tu_set(&in->ctx, "gamma", gamma);
     tu_set(&in->ctx, "p0", p0);
     in->host = tu_host(&in->ctx);
-    int rc = in->e->info.create(&in->host, &in->st);
+    int rc = in->d->create(&in->host, &in->st);
     if (rc != SPH2D_OK)
         fail_msg("create: %d %s", rc, in->ctx.last_error);
+    in->ie = in->d->get_extension(in->st, SPH2D_EXT_EOS_INTERNAL_ENERGY);
+    assert_non_null(in->ie);
     return in;
 }
 
 static void drop(inst *in)
 {
-    in->e->info.destroy(in->st);
+    in->d->destroy(in->st);
     free(in);
 }
 
 static double p_of(const inst *in, double rho)
 {
     double p;
-    assert_int_equal(in->e->pressure(in->st, 1, &rho, &p, NULL), SPH2D_OK);
+    assert_int_equal(in->e->pressure(in->st, &TU_EOS_BLOCK(1, &rho), &p, NULL), SPH2D_OK);
     return p;
 }
 
@@ -64,17 +68,21 @@ static const double cases[][2] = {{7.0, 0.0}, {7.0, 1e3}, {1.0, 0.0}, {1.0, 1e3}
 static void test_descriptor(void **state)
 {
     (void)state;
-    const sph2d_eos_plugin *e = tait();
-    assert_int_equal(e->info.struct_size, sizeof(sph2d_eos_plugin));
-    assert_int_equal(e->info.abi_version, SPH2D_ABI_VERSION);
-    assert_int_equal(e->info.kind, SPH2D_KIND_EOS);
-    assert_string_equal(e->info.version, "1.1.0");
-    assert_non_null(strstr(e->info.reference, "13"));
-    assert_non_null(e->internal_energy);
+    const sph2d_plugin_descriptor *e = tait();
+    assert_int_equal(e->struct_size, sizeof(sph2d_plugin_descriptor));
+    assert_int_equal(e->abi_version, SPH2D_ABI_VERSION);
+    assert_int_equal(e->kind, SPH2D_KIND_EOS);
+    assert_int_equal(e->kind_version, SPH2D_ABI_VERSION);
+    assert_string_equal(e->version, "1.1.0");
+    assert_non_null(strstr(e->reference, "13"));
+    const sph2d_eos_functions *f = e->functions;
+    assert_int_equal(f->struct_size, sizeof(sph2d_eos_functions));
+    assert_int_equal(f->abi_version, SPH2D_ABI_VERSION);
+    assert_non_null(e->get_extension); /* the internal energy: make() asks for it */
     const char *names[] = {"rho0", "c0", "gamma", "p0"};
     size_t k = 0;
-    for (; e->info.params[k]; k++) {
-        const sph2d_param_spec *s = e->info.params[k];
+    for (; e->params[k]; k++) {
+        const sph2d_param_spec *s = e->params[k];
         assert_int_equal(s->struct_size, sizeof(sph2d_param_spec));
         assert_string_equal(s->name, names[k]);
         assert_int_equal(s->type, SPH2D_PARAM_DOUBLE);
@@ -82,9 +90,9 @@ static void test_descriptor(void **state)
         assert_int_equal(!!(s->flags & SPH2D_PARAM_REQUIRED), k == 1);
     }
     assert_int_equal(k, 4);
-    assert_true(e->info.params[0]->default_value == 1000.0);
-    assert_true(e->info.params[2]->default_value == 7.0 && e->info.params[2]->min == 1.0);
-    assert_true(e->info.params[3]->default_value == 0.0);
+    assert_true(e->params[0]->default_value == 1000.0);
+    assert_true(e->params[2]->default_value == 7.0 && e->params[2]->min == 1.0);
+    assert_true(e->params[3]->default_value == 0.0);
 }
 
 static void test_reference_point(void **state)
@@ -95,7 +103,7 @@ static void test_reference_point(void **state)
         double rho0, c0, rho = 1000.0, p, c;
         assert_int_equal(in->e->reference(in->st, &rho0, &c0), SPH2D_OK);
         assert_true(rho0 == 1000.0 && c0 == 20.0);
-        assert_int_equal(in->e->pressure(in->st, 1, &rho, &p, &c), SPH2D_OK);
+        assert_int_equal(in->e->pressure(in->st, &TU_EOS_BLOCK(1, &rho), &p, &c), SPH2D_OK);
         assert_true(p == cases[k][1]); /* exactly P0 */
         assert_true(c == 20.0);
         drop(in);
@@ -112,7 +120,7 @@ static void test_monotonic_and_sound_speed(void **state)
         rho[i] = 900.0 + 200.0 * i / (N - 1);
     for (size_t k = 0; k < NCASES; k++) {
         inst *in = make(cases[k][0], cases[k][1]);
-        assert_int_equal(in->e->pressure(in->st, N, rho, p, c), SPH2D_OK);
+        assert_int_equal(in->e->pressure(in->st, &TU_EOS_BLOCK(N, rho), p, c), SPH2D_OK);
         for (int i = 1; i < N; i++)
             if (!(p[i] > p[i - 1]))
                 fail_msg("gamma %g: p(%g) = %g <= p(%g) = %g", cases[k][0], rho[i], p[i],
@@ -126,7 +134,7 @@ static void test_monotonic_and_sound_speed(void **state)
         }
         /* c MAY be NULL: the same p */
         static double p2[N];
-        assert_int_equal(in->e->pressure(in->st, N, rho, p2, NULL), SPH2D_OK);
+        assert_int_equal(in->e->pressure(in->st, &TU_EOS_BLOCK(N, rho), p2, NULL), SPH2D_OK);
         assert_memory_equal(p, p2, sizeof p);
         drop(in);
     }
@@ -137,14 +145,14 @@ static void test_closed_form(void **state)
     (void)state;
     inst *in = make(7.0, 1e3);
     double rho = 1050.0, p, c;
-    assert_int_equal(in->e->pressure(in->st, 1, &rho, &p, &c), SPH2D_OK);
+    assert_int_equal(in->e->pressure(in->st, &TU_EOS_BLOCK(1, &rho), &p, &c), SPH2D_OK);
     const double b = 1000.0 * 400.0 / 7.0;
     assert_close(p, b * (pow(1.05, 7.0) - 1.0) + 1e3, 1e-9 * p);
     assert_close(c, 20.0 * pow(1.05, 3.0), 1e-12 * c);
     drop(in);
     /* gamma = 1: p linear in rho with slope c0^2, c = c0 */
     in = make(1.0, 0.0);
-    assert_int_equal(in->e->pressure(in->st, 1, &rho, &p, &c), SPH2D_OK);
+    assert_int_equal(in->e->pressure(in->st, &TU_EOS_BLOCK(1, &rho), &p, &c), SPH2D_OK);
     assert_close(p, 400.0 * 50.0, 1e-9);
     assert_true(c == 20.0);
     drop(in);
@@ -161,9 +169,9 @@ static void test_integer_gamma_path(void **state)
     const size_t n = sizeof rho / sizeof rho[0];
     double p7[6], c7[6], pa[6], ca[6], pb[6], cb[6];
     inst *in7 = make(7.0, 0.0), *lo = make(7.0 - 1e-7, 0.0), *hi = make(7.0 + 1e-7, 0.0);
-    assert_int_equal(in7->e->pressure(in7->st, n, rho, p7, c7), SPH2D_OK);
-    assert_int_equal(lo->e->pressure(lo->st, n, rho, pa, ca), SPH2D_OK);
-    assert_int_equal(hi->e->pressure(hi->st, n, rho, pb, cb), SPH2D_OK);
+    assert_int_equal(in7->e->pressure(in7->st, &TU_EOS_BLOCK(n, rho), p7, c7), SPH2D_OK);
+    assert_int_equal(lo->e->pressure(lo->st, &TU_EOS_BLOCK(n, rho), pa, ca), SPH2D_OK);
+    assert_int_equal(hi->e->pressure(hi->st, &TU_EOS_BLOCK(n, rho), pb, cb), SPH2D_OK);
     const double b = 1000.0 * 400.0 / 7.0;
     for (size_t i = 0; i < n; i++) {
         double d7 = p7[i], mid = 0.5 * (pa[i] + pb[i]); /* P0 = 0: p is p - P0 */
@@ -188,8 +196,8 @@ static void test_inverse(void **state)
         rho[i] = 900.0 + 200.0 * i / (N - 1);
     for (size_t k = 0; k < NCASES; k++) {
         inst *in = make(cases[k][0], cases[k][1]);
-        assert_int_equal(in->e->pressure(in->st, N, rho, p, NULL), SPH2D_OK);
-        assert_int_equal(in->e->density(in->st, N, p, back), SPH2D_OK);
+        assert_int_equal(in->e->pressure(in->st, &TU_EOS_BLOCK(N, rho), p, NULL), SPH2D_OK);
+        assert_int_equal(in->e->density(in->st, &TU_EOS_BLOCK(N, p), back), SPH2D_OK);
         for (int i = 0; i < N; i++)
             if (fabs(back[i] - rho[i]) > 1e-12 * rho[i])
                 fail_msg("gamma %g p0 %g: density(pressure(%.15g)) = %.15g", cases[k][0],
@@ -206,7 +214,7 @@ static double e_numeric(const inst *in, double rho)
     double h = (rho - 1000.0) / N;
     for (int i = 0; i <= N; i++)
         r[i] = 1000.0 + i * h;
-    assert_int_equal(in->e->pressure(in->st, N + 1, r, p, NULL), SPH2D_OK);
+    assert_int_equal(in->e->pressure(in->st, &TU_EOS_BLOCK(N + 1, r), p, NULL), SPH2D_OK);
     double s = 0.0;
     for (int i = 0; i <= N; i++)
         s += (i == 0 || i == N ? 1.0 : (i % 2 ? 4.0 : 2.0)) * p[i] / (r[i] * r[i]);
@@ -221,7 +229,7 @@ static void test_internal_energy(void **state)
     double e[sizeof rho / sizeof rho[0]];
     for (size_t k = 0; k < NCASES; k++) {
         inst *in = make(cases[k][0], cases[k][1]);
-        assert_int_equal(in->e->internal_energy(in->st, n, rho, e), SPH2D_OK);
+        assert_int_equal(in->ie->internal_energy(in->st, &TU_EOS_BLOCK(n, rho), e), SPH2D_OK);
         for (size_t i = 0; i < n; i++) {
             double ref = e_numeric(in, rho[i]);
             if (!isfinite(e[i]) || fabs(e[i] - ref) > 1e-9 * fabs(ref) + 1e-12)
@@ -239,10 +247,10 @@ static void test_gamma_one_limit(void **state)
     (void)state;
     double rho[] = {800.0, 990.0, 1010.0, 1300.0}, e1[4], e2[4], p1[4], p2[4];
     inst *a = make(1.0, 1e3), *b = make(1.0 + 1e-9, 1e3);
-    assert_int_equal(a->e->internal_energy(a->st, 4, rho, e1), SPH2D_OK);
-    assert_int_equal(b->e->internal_energy(b->st, 4, rho, e2), SPH2D_OK);
-    assert_int_equal(a->e->pressure(a->st, 4, rho, p1, NULL), SPH2D_OK);
-    assert_int_equal(b->e->pressure(b->st, 4, rho, p2, NULL), SPH2D_OK);
+    assert_int_equal(a->ie->internal_energy(a->st, &TU_EOS_BLOCK(4, rho), e1), SPH2D_OK);
+    assert_int_equal(b->ie->internal_energy(b->st, &TU_EOS_BLOCK(4, rho), e2), SPH2D_OK);
+    assert_int_equal(a->e->pressure(a->st, &TU_EOS_BLOCK(4, rho), p1, NULL), SPH2D_OK);
+    assert_int_equal(b->e->pressure(b->st, &TU_EOS_BLOCK(4, rho), p2, NULL), SPH2D_OK);
     for (int i = 0; i < 4; i++) {
         assert_true(isfinite(e1[i]));
         assert_close(e1[i], e2[i], 1e-6 * fabs(e1[i]));
@@ -259,7 +267,7 @@ static void test_gamma_one_limit(void **state)
 static void test_bad_parameters(void **state)
 {
     (void)state;
-    const sph2d_eos_plugin *e = tait();
+    const sph2d_plugin_descriptor *e = tait();
     struct {
         const char *name;
         double value;
@@ -272,7 +280,7 @@ static void test_bad_parameters(void **state)
         tu_set(&ctx, bad[k].name, bad[k].value);
         sph2d_host host = tu_host(&ctx);
         void *st = NULL;
-        int rc = e->info.create(&host, &st);
+        int rc = e->create(&host, &st);
         if (rc == SPH2D_OK)
             fail_msg("create accepted %s = %g", bad[k].name, bad[k].value);
         assert_int_equal(rc, SPH2D_ERR_PARAM);
@@ -285,7 +293,7 @@ static void test_bad_parameters(void **state)
     tu_set(&ctx, "c0", -1.0);
     sph2d_host host = tu_host(&ctx);
     void *st = NULL;
-    assert_int_not_equal(e->info.create(&host, &st), SPH2D_OK);
+    assert_int_not_equal(e->create(&host, &st), SPH2D_OK);
     assert_non_null(strstr(ctx.last_error, "c0 = -1"));
     /* a parameter of the wrong type: the host's status comes back */
     tu_host_ctx sctx = {0};
@@ -293,32 +301,33 @@ static void test_bad_parameters(void **state)
     sctx.names[sctx.n] = "gamma";
     sctx.strings[sctx.n++] = "seven";
     host = tu_host(&sctx);
-    assert_int_equal(e->info.create(&host, &st), SPH2D_ERR_PARAM);
+    assert_int_equal(e->create(&host, &st), SPH2D_ERR_PARAM);
     assert_non_null(strstr(sctx.last_error, "gamma"));
     /* c0 not given at all: said to be required */
     tu_host_ctx nctx = {0};
     host = tu_host(&nctx);
-    assert_int_equal(e->info.create(&host, &st), SPH2D_ERR_PARAM);
+    assert_int_equal(e->create(&host, &st), SPH2D_ERR_PARAM);
     assert_non_null(strstr(nctx.last_error, "c0"));
     assert_non_null(strstr(nctx.last_error, "required"));
-    e->info.destroy(NULL);
+    e->destroy(NULL);
 }
 
 static void test_defaults(void **state)
 {
     (void)state;
-    const sph2d_eos_plugin *e = tait();
+    const sph2d_plugin_descriptor *e = tait();
     tu_host_ctx ctx = {0};
     tu_set(&ctx, "c0", 30.0);
     sph2d_host host = tu_host(&ctx);
     void *st = NULL;
-    assert_int_equal(e->info.create(&host, &st), SPH2D_OK);
+    assert_int_equal(e->create(&host, &st), SPH2D_OK);
     double rho0, c0, rho = 1010.0, p;
-    assert_int_equal(e->reference(st, &rho0, &c0), SPH2D_OK);
+    const sph2d_eos_functions *f = e->functions;
+    assert_int_equal(f->reference(st, &rho0, &c0), SPH2D_OK);
     assert_true(rho0 == 1000.0 && c0 == 30.0);
-    assert_int_equal(e->pressure(st, 1, &rho, &p, NULL), SPH2D_OK);
+    assert_int_equal(f->pressure(st, &TU_EOS_BLOCK(1, &rho), &p, NULL), SPH2D_OK);
     assert_close(p, 1000.0 * 900.0 / 7.0 * (pow(1.01, 7.0) - 1.0), 1e-9 * p);
-    e->info.destroy(st);
+    e->destroy(st);
 }
 
 static void test_domain(void **state)
@@ -330,12 +339,12 @@ static void test_domain(void **state)
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
         double p[3], c[3], e[3];
         in->ctx.last_error[0] = '\0';
-        assert_int_equal(in->e->pressure(in->st, 3, bad[k], p, c), SPH2D_ERR_DOMAIN);
+        assert_int_equal(in->e->pressure(in->st, &TU_EOS_BLOCK(3, bad[k]), p, c), SPH2D_ERR_DOMAIN);
         assert_int_equal(in->ctx.last_status, SPH2D_ERR_DOMAIN);
         assert_non_null(strstr(in->ctx.last_error, "rho[1]"));
-        assert_int_equal(in->e->pressure(in->st, 3, bad[k], p, NULL), SPH2D_ERR_DOMAIN);
+        assert_int_equal(in->e->pressure(in->st, &TU_EOS_BLOCK(3, bad[k]), p, NULL), SPH2D_ERR_DOMAIN);
         in->ctx.last_error[0] = '\0';
-        assert_int_equal(in->e->internal_energy(in->st, 3, bad[k], e), SPH2D_ERR_DOMAIN);
+        assert_int_equal(in->ie->internal_energy(in->st, &TU_EOS_BLOCK(3, bad[k]), e), SPH2D_ERR_DOMAIN);
         assert_non_null(strstr(in->ctx.last_error, "rho[1]"));
     }
     /* no density gives p <= p0 - B: (p - p0)/B + 1 <= 0 */
@@ -344,12 +353,12 @@ static void test_domain(void **state)
     for (size_t k = 0; k < sizeof pb / sizeof pb[0]; k++) {
         double rho[2];
         in->ctx.last_error[0] = '\0';
-        assert_int_equal(in->e->density(in->st, 2, pb[k], rho), SPH2D_ERR_DOMAIN);
+        assert_int_equal(in->e->density(in->st, &TU_EOS_BLOCK(2, pb[k]), rho), SPH2D_ERR_DOMAIN);
         assert_non_null(strstr(in->ctx.last_error, "p[1]"));
     }
     /* just above the bound there is a (small) density */
     double p = 1e3 - 0.999 * B, rho;
-    assert_int_equal(in->e->density(in->st, 1, &p, &rho), SPH2D_OK);
+    assert_int_equal(in->e->density(in->st, &TU_EOS_BLOCK(1, &p), &rho), SPH2D_OK);
     assert_true(rho > 0.0 && rho < 1000.0);
     drop(in);
 }

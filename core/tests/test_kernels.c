@@ -30,7 +30,8 @@ static const kcase kcases[] = {
 /* One kernel instance, made by the setup of each test. */
 typedef struct kfix {
     const kcase *kc;
-    const sph2d_kernel_plugin *k;
+    const sph2d_plugin_descriptor *d;
+    const sph2d_kernel_functions *k; /* d->functions */
     tu_host_ctx ctx;
     sph2d_host host;
     void *st;
@@ -44,14 +45,15 @@ static int kfix_setup(void **state)
     if (f == NULL)
         return -1;
     f->kc = kc;
-    f->k = (const sph2d_kernel_plugin *)tu_plugin(kc->so, SPH2D_KIND_KERNEL, kc->id);
+    f->d = tu_plugin(kc->so, SPH2D_KIND_KERNEL, kc->id);
+    f->k = f->d ? f->d->functions : NULL;
     if (f->k == NULL) {
         fprintf(stderr, "no kernel '%s' in %s.so\n", kc->id, kc->so);
         free(f);
         return -1;
     }
     f->host = tu_host(&f->ctx);
-    if (f->k->info.create(&f->host, &f->st) != SPH2D_OK ||
+    if (f->d->create(&f->host, &f->st) != SPH2D_OK ||
         f->k->support(f->st, &f->q_max) != SPH2D_OK) {
         free(f);
         return -1;
@@ -63,7 +65,7 @@ static int kfix_setup(void **state)
 static int kfix_teardown(void **state)
 {
     kfix *f = *state;
-    f->k->info.destroy(f->st);
+    f->d->destroy(f->st);
     free(f);
     return 0;
 }
@@ -77,10 +79,13 @@ static void eval(const kfix *f, size_t n, const double *q, double *w, double *dw
 static void test_descriptor(void **state)
 {
     const kfix *f = *state;
-    const sph2d_plugin_info *in = &f->k->info;
-    assert_int_equal(in->struct_size, sizeof(sph2d_kernel_plugin));
+    const sph2d_plugin_descriptor *in = f->d;
+    assert_int_equal(in->struct_size, sizeof(sph2d_plugin_descriptor));
     assert_int_equal(in->abi_version, SPH2D_ABI_VERSION);
     assert_int_equal(in->kind, SPH2D_KIND_KERNEL);
+    assert_int_equal(in->kind_version, SPH2D_ABI_VERSION);
+    assert_int_equal(f->k->struct_size, sizeof(sph2d_kernel_functions));
+    assert_int_equal(f->k->abi_version, SPH2D_ABI_VERSION);
     assert_string_equal(in->id, f->kc->id);
     assert_string_equal(in->version, "1.0.0");
     assert_true(strlen(in->description) > 0);

@@ -3,10 +3,10 @@
 
 #include "testutil.h"
 
-static const sph2d_rheology_plugin *artificial(void)
+static const sph2d_plugin_descriptor *artificial(void)
 {
-    const sph2d_rheology_plugin *r = (const sph2d_rheology_plugin *)tu_plugin(
-        "rheology-artificial", SPH2D_KIND_RHEOLOGY, "artificial");
+    const sph2d_plugin_descriptor *r =
+        tu_plugin("rheology-artificial", SPH2D_KIND_RHEOLOGY, "artificial");
     assert_non_null(r);
     return r;
 }
@@ -28,6 +28,7 @@ typedef struct pairs {
     double dx[NMAX], dy[NMAX], r2[NMAX], dvx[NMAX], dvy[NMAX];
     double rho_b[NMAX], p_b[NMAX], c_b[NMAX], mass_b[NMAX], f[NMAX];
     uint8_t kind_b[NMAX];
+    int32_t material_b[NMAX]; /* 0: one material */
 } pairs;
 
 static void random_block(pairs *P, size_t n)
@@ -50,7 +51,8 @@ static void random_block(pairs *P, size_t n)
                               .c_b = P->c_b,
                               .mass_b = P->mass_b,
                               .f = P->f,
-                              .kind_b = P->kind_b};
+                              .kind_b = P->kind_b,
+                              .material_b = P->material_b};
     for (size_t i = 0; i < n; i++) {
         P->dx[i] = uniform(-2.0, 2.0) * h;
         P->dy[i] = uniform(-2.0, 2.0) * h;
@@ -79,7 +81,8 @@ static double pi_reference(const pairs *P, size_t i, double alpha, double beta, 
 
 /* An instance with the given parameters (a NaN leaves the parameter to its default). */
 typedef struct inst {
-    const sph2d_rheology_plugin *r;
+    const sph2d_plugin_descriptor *d;
+    const sph2d_rheology_functions *r; /* d->functions */
     tu_host_ctx ctx;
     sph2d_host host;
     void *st;
@@ -89,7 +92,8 @@ static inst *make(double alpha, double beta, double eta2)
 {
     inst *in = calloc(1, sizeof *in);
     assert_non_null(in);
-    in->r = artificial();
+    in->d = artificial();
+    in->r = in->d->functions;
     if (!isnan(alpha))
         tu_set(&in->ctx, "alpha", alpha);
     if (!isnan(beta))
@@ -97,7 +101,7 @@ static inst *make(double alpha, double beta, double eta2)
     if (!isnan(eta2))
         tu_set(&in->ctx, "eta2", eta2);
     in->host = tu_host(&in->ctx);
-    int rc = in->r->info.create(&in->host, &in->st);
+    int rc = in->d->create(&in->host, &in->st);
     if (rc != SPH2D_OK)
         fail_msg("create: %d %s", rc, in->ctx.last_error);
     return in;
@@ -105,7 +109,7 @@ static inst *make(double alpha, double beta, double eta2)
 
 static void drop(inst *in)
 {
-    in->r->info.destroy(in->st);
+    in->d->destroy(in->st);
     free(in);
 }
 
@@ -130,19 +134,22 @@ static void run(const inst *in, const pairs *P, double *pi)
 static void test_descriptor(void **state)
 {
     (void)state;
-    const sph2d_rheology_plugin *r = artificial();
-    assert_int_equal(r->info.struct_size, sizeof(sph2d_rheology_plugin));
-    assert_int_equal(r->info.abi_version, SPH2D_ABI_VERSION);
-    assert_int_equal(r->info.kind, SPH2D_KIND_RHEOLOGY);
-    assert_string_equal(r->info.version, "1.0.0");
-    assert_non_null(strstr(r->info.reference, "Monaghan"));
-    assert_non_null(r->pair_terms);
-    assert_null(r->stress);
+    const sph2d_plugin_descriptor *r = artificial();
+    assert_int_equal(r->struct_size, sizeof(sph2d_plugin_descriptor));
+    assert_int_equal(r->abi_version, SPH2D_ABI_VERSION);
+    assert_int_equal(r->kind, SPH2D_KIND_RHEOLOGY);
+    assert_int_equal(r->kind_version, SPH2D_ABI_VERSION);
+    assert_string_equal(r->version, "1.0.0");
+    assert_non_null(strstr(r->reference, "Monaghan"));
+    const sph2d_rheology_functions *fn = r->functions;
+    assert_int_equal(fn->struct_size, sizeof(sph2d_rheology_functions));
+    assert_non_null(fn->pair_terms);
+    assert_null(r->get_extension); /* no stress extension: pair terms only */
     const char *names[] = {"alpha", "beta", "eta2"};
     const double defaults[] = {0.01, 0.0, 0.01};
     size_t k = 0;
-    for (; r->info.params[k]; k++) {
-        const sph2d_param_spec *s = r->info.params[k];
+    for (; r->params[k]; k++) {
+        const sph2d_param_spec *s = r->params[k];
         assert_int_equal(s->struct_size, sizeof(sph2d_param_spec));
         assert_string_equal(s->name, names[k]);
         assert_true(s->default_value == defaults[k]);
@@ -150,15 +157,15 @@ static void test_descriptor(void **state)
         assert_string_equal(s->unit, "1");
     }
     assert_int_equal(k, 3);
-    assert_true(r->info.params[2]->flags & SPH2D_PARAM_MIN_EXCLUSIVE);
-    r->info.destroy(NULL);
+    assert_true(r->params[2]->flags & SPH2D_PARAM_MIN_EXCLUSIVE);
+    r->destroy(NULL);
 }
 
 static void test_query(void **state)
 {
     (void)state;
     inst *in = make(NAN, NAN, NAN);
-    sph2d_rheology_caps caps = {SPH2D_HEADER(sph2d_rheology_caps), 0xffu, 7u, 3.0, 5.0};
+    sph2d_rheology_caps caps = {SPH2D_HEADER(sph2d_rheology_caps), 0xffu, 7u, 3.0};
     assert_int_equal(in->r->query(in->st, &caps), SPH2D_OK);
     assert_int_equal(caps.flags, SPH2D_RHEO_PAIR_TERMS);
     assert_true(caps.max_kinematic_viscosity == 0.0);
@@ -241,7 +248,7 @@ static void test_edge_pairs(void **state)
 static void test_bad_parameters(void **state)
 {
     (void)state;
-    const sph2d_rheology_plugin *r = artificial();
+    const sph2d_plugin_descriptor *r = artificial();
     const char *names[] = {"alpha", "beta", "eta2", "eta2", "alpha"};
     const double values[] = {-0.1, -1.0, 0.0, -0.01, INFINITY};
     for (size_t k = 0; k < 5; k++) {
@@ -249,7 +256,7 @@ static void test_bad_parameters(void **state)
         tu_set(&ctx, names[k], values[k]);
         sph2d_host host = tu_host(&ctx);
         void *st = NULL;
-        int rc = r->info.create(&host, &st);
+        int rc = r->create(&host, &st);
         if (rc == SPH2D_OK)
             fail_msg("create accepted %s = %g", names[k], values[k]);
         assert_int_equal(rc, SPH2D_ERR_PARAM);

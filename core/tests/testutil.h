@@ -107,12 +107,23 @@ static inline void tu_error(void *ctx, int status, const char *msg)
     snprintf(c->last_error, sizeof c->last_error, "%s", msg);
 }
 
+static inline const void *tu_get_extension(void *ctx, const char *id)
+{
+    (void)ctx;
+    (void)id;
+    return NULL; /* as the host: ABI 2.0 defines no host extension */
+}
+
 static inline sph2d_host tu_host(tu_host_ctx *ctx)
 {
-    sph2d_host h = {SPH2D_HEADER(sph2d_host), ctx,          tu_param_double, tu_param_int,
-                    tu_param_string,          tu_log,       tu_error};
+    sph2d_host h = {SPH2D_HEADER(sph2d_host), ctx,    tu_param_double, tu_param_int,
+                    tu_param_string,          tu_log, tu_error,        tu_get_extension};
     return h;
 }
+
+/* A block of n values `in` of material 0, for an EOS call (a compound literal: &TU_EOS_BLOCK(...)
+ * is the pointer a call takes). */
+#define TU_EOS_BLOCK(n, in) ((sph2d_eos_block){SPH2D_HEADER(sph2d_eos_block), (n), 0, (in)})
 
 static inline void tu_set(tu_host_ctx *c, const char *name, double v)
 {
@@ -124,7 +135,7 @@ static inline void tu_set(tu_host_ctx *c, const char *name, double v)
 
 /* Opens <build>/plugins/<name>.so and returns the descriptor of kind/id (the handle stays
  * open for the life of the test binary). */
-static inline const sph2d_plugin_info *tu_plugin(const char *so_name, int kind, const char *id)
+static inline const sph2d_plugin_descriptor *tu_plugin(const char *so_name, int kind, const char *id)
 {
     char rel[512];
     snprintf(rel, sizeof rel, "plugins/%s.so", so_name);
