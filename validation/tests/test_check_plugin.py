@@ -77,7 +77,8 @@ def check_lines(stderr):
 def fixture_dir(build_dir):
     d = build_dir / "tests" / "plugins"
     missing = [n for n in [*BROKEN, "broken_kernel_crash", "broken_kernel_hang", "broken_eos_create",
-                           "good_laminar", "good_stress", "good_box", "bad_major"]
+                           "good_laminar", "good_stress", "good_box", "bad_major",
+                           "old_abi_1_2"]
                if not (d / f"{n}.so").exists()]
     if missing:
         pytest.fail(f"fixtures {missing} are missing from {d}: make build/tests/plugins/NAME.so")
@@ -105,7 +106,7 @@ def test_stock_plugin_passes_every_check(sph2d, build_dir, name, args):
     kind = name.split("-")[0]
     table = assert_all_pass(check(sph2d, build_dir / "plugins" / f"{name}.so", *args), kind)
     if kind == "eos":
-        assert all(t["passed"] == "1" for t in table)  # tait provides internal_energy()
+        assert all(t["passed"] == "1" for t in table)  # tait provides sph2d.eos.internal_energy/1
     if kind == "rheology":
         viscosity = next(t for t in table if t["check"] == "viscosity")
         assert viscosity["passed"] == ""  # an artificial viscosity announces no nu
@@ -175,7 +176,11 @@ def test_a_failed_create_exits_2_with_the_plugins_message(sph2d, fixture_dir):
 def test_a_refused_object_exits_2_with_the_loaders_reason(sph2d, fixture_dir, tmp_path):
     r = check(sph2d, fixture_dir / "bad_major.so")
     assert r.returncode == 2
-    assert "refused: built for ABI 2.0, this host speaks ABI 1." in r.stderr
+    assert "refused: built for ABI 3.0, this host speaks ABI 2." in r.stderr
+    assert r.stdout == ""
+    r = check(sph2d, fixture_dir / "old_abi_1_2.so")  # built for ABI 1.2: named, with the way out
+    assert r.returncode == 2
+    assert "refused: built for plugin ABI 1.2" in r.stderr and "rebuild it against plugin.h 2.0" in r.stderr
     assert r.stdout == ""
     r = check(sph2d, tmp_path / "missing.so")
     assert r.returncode == 2 and "no such file" in r.stderr
