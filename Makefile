@@ -111,7 +111,7 @@ HEADERS := $(wildcard core/include/sph2d/*.h) $(wildcard core/src/*.h core/src/*
 
 # libsph2d.so.$(SOVERSION) carries that soname (binaries record it); libsph2d.so links to it.
 # SOVERSION changes when the library's API or the layout of a struct callers allocate does.
-SOVERSION := 1
+SOVERSION := 2
 LIB := $(BUILD)/lib/libsph2d.so
 LIB_REAL := $(BUILD)/lib/libsph2d.so.$(SOVERSION)
 BIN := $(BUILD)/bin/sph2d

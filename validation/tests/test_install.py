@@ -21,7 +21,7 @@ def prefix(tmp_path_factory, build_dir):
 
 
 def test_install_tree(prefix):
-    for rel in ["bin/sph2d", "lib/libsph2d.so", "lib/libsph2d.so.1", "include/sph2d/plugin.h", "include/sph2d/sph2d.h",
+    for rel in ["bin/sph2d", "lib/libsph2d.so", "lib/libsph2d.so.2", "include/sph2d/plugin.h", "include/sph2d/sph2d.h",
                 "lib/pkgconfig/sph2d.pc", "lib/sph2d/plugins/kernel-wendland.so"]:
         assert (prefix / rel).exists(), rel
     r = subprocess.run([str(prefix / "bin/sph2d"), "plugins"], capture_output=True, text=True)
@@ -33,11 +33,11 @@ def test_install_tree(prefix):
 
 def test_the_library_has_a_soname(prefix):
     """The installed binary records the soname, so a library of another API is not taken."""
-    r = subprocess.run(["readelf", "-d", str(prefix / "lib/libsph2d.so.1")], capture_output=True, text=True)
-    assert "(SONAME)" in r.stdout and "[libsph2d.so.1]" in r.stdout, r.stdout
+    r = subprocess.run(["readelf", "-d", str(prefix / "lib/libsph2d.so.2")], capture_output=True, text=True)
+    assert "(SONAME)" in r.stdout and "[libsph2d.so.2]" in r.stdout, r.stdout
     r = subprocess.run(["readelf", "-d", str(prefix / "bin/sph2d")], capture_output=True, text=True)
-    assert "Shared library: [libsph2d.so.1]" in r.stdout, r.stdout
-    assert os.path.islink(prefix / "lib/libsph2d.so") and os.readlink(prefix / "lib/libsph2d.so") == "libsph2d.so.1"
+    assert "Shared library: [libsph2d.so.2]" in r.stdout, r.stdout
+    assert os.path.islink(prefix / "lib/libsph2d.so") and os.readlink(prefix / "lib/libsph2d.so") == "libsph2d.so.2"
 
 
 def test_readme_plugin_builds_out_of_tree(prefix, tmp_path):
