@@ -181,6 +181,40 @@ static void test_required_capabilities(void **st)
     sph2d_registry_free(r);
 }
 
+/* An extension is asked for after create() and checked: one smaller than its 2.0 layout
+ * refuses the instance, naming the extension, the field and its value. */
+static void test_extension_checked(void **st)
+{
+    (void)st;
+    sph2d_registry *r = stock();
+    sph2d_plugin_choice c = choice("ext_small");
+    c.file = strdup(tu_path("tests/plugins/eos_ext_small.so"));
+    sph2d_instance *in = NULL;
+    sph2d_error err = {0};
+    int rc = sph2d_instance_create(r, SPH2D_KIND_EOS, &c, "case.h5: /plugins/eos", &in, &err);
+    assert_int_equal(rc, SPH2D_ERR_PLUGIN);
+    assert_null(in);
+    if (!strstr(err.message, "case.h5: /plugins/eos (eos 'ext_small')") ||
+        !strstr(err.message, "extension 'sph2d.eos.internal_energy/1': struct_size 8 is smaller "
+                             "than ABI 2.0's"))
+        fail_msg("message: %s", err.message);
+    free(c.file);
+    sph2d_paramset_free(c.params);
+    /* the stock tait gives its internal energy, checked */
+    c = choice("tait");
+    sph2d_paramset_set_double(c.params, "c0", 20.0);
+    assert_int_equal(sph2d_instance_create(r, SPH2D_KIND_EOS, &c, "w", &in, &err), SPH2D_OK);
+    const sph2d_eos_internal_energy_ext *ie =
+        sph2d_instance_extension(in, SPH2D_EXT_EOS_INTERNAL_ENERGY);
+    assert_non_null(ie);
+    assert_int_equal(ie->struct_size, sizeof(sph2d_eos_internal_energy_ext));
+    assert_null(sph2d_instance_extension(in, SPH2D_EXT_RHEOLOGY_STRESS));
+    assert_null(sph2d_instance_extension(in, "sph2d.no.such/1"));
+    sph2d_instance_free(in);
+    sph2d_paramset_free(c.params);
+    sph2d_registry_free(r);
+}
+
 /* Parameter specs are checked when the object loads: size, name, default inside bounds. */
 static void test_parameter_specs(void **st)
 {
@@ -547,7 +581,8 @@ int main(void)
         cmocka_unit_test(test_not_a_shared_object), cmocka_unit_test(test_two_plugins_in_one_object),
         cmocka_unit_test(test_create_failure),      cmocka_unit_test(test_parameter_checks),
         cmocka_unit_test(test_search_path_env),
-        cmocka_unit_test(test_required_capabilities), cmocka_unit_test(test_parameter_specs),
+        cmocka_unit_test(test_required_capabilities), cmocka_unit_test(test_extension_checked),
+        cmocka_unit_test(test_parameter_specs),
         cmocka_unit_test(test_spec_default_mismatch), cmocka_unit_test(test_newer_minor_version),
         cmocka_unit_test(test_cpp_plugin),           cmocka_unit_test(test_log_handler),
         cmocka_unit_test(test_truncated_objects_refused), cmocka_unit_test(test_directory_refused),

@@ -4,7 +4,8 @@
  *   LF_KERNEL            Wendland's C2 kernel (support 2): LF_W(q), LF_DW(q) replace w and
  *                        dw/dq, LF_EVALUATE a whole evaluate();
  *   LF_EOS               Tait, rho0 = 1000 kg m-3, c0 = 20 m s-1, gamma = 7, p0 = 0: LF_P(rho),
- *                        LF_C(rho), LF_RHO(p) replace p, c and the inverse, LF_CREATE create();
+ *                        LF_C(rho), LF_RHO(p) replace p, c and the inverse, LF_CREATE create(),
+ *                        LF_EOS_EXTENSION get_extension();
  *   LF_RHEOLOGY          Monaghan's artificial viscosity, alpha = 0.1: LF_PI(b, i), LF_VISC(b, i)
  *                        replace pi and visc of pair i of block b, LF_NU the viscosity it
  *                        announces; LF_STRESS(g, s) (g: dudx, dudy, dvdx, dvdy; s: sxx, sxy, syy
@@ -153,7 +154,13 @@ static int lf_density(void *state, const sph2d_eos_block *b, double *rho)
 
 static const sph2d_eos_functions lf_functions = {SPH2D_HEADER(sph2d_eos_functions), lf_reference,
                                                  lf_pressure, lf_density};
-static const sph2d_plugin_descriptor lf_plugin = LF_DESCRIPTOR(SPH2D_KIND_EOS, lf_functions, NULL);
+#ifndef LF_EOS_EXTENSION /* the EOS's get_extension, when a fixture gives one */
+#define LF_EOS_EXTENSION NULL
+#else
+static const void *LF_EOS_EXTENSION(void *state, const char *id);
+#endif
+static const sph2d_plugin_descriptor lf_plugin =
+    LF_DESCRIPTOR(SPH2D_KIND_EOS, lf_functions, LF_EOS_EXTENSION);
 
 /* ------------------------------------------------------------------ rheology */
 #elif LF_KIND == LF_RHEOLOGY
