@@ -322,6 +322,28 @@ static void test_implausible_start_refused(void **st)
     }
 }
 
+/* A rheology that offers the per-particle stress extension (good_stress.so) is refused when the
+ * simulation is made, naming the extension this host does not run yet (SPH2D_ERR_UNSUPPORTED). */
+static void test_stress_rheology_refused(void **st)
+{
+    (void)st;
+    const tank_spec t = {0.02, 1.3, 0.6, 0.6, 0.4, 0.4, 20.0, 1000.0, 9.81, 1, "wendland", 0.02};
+    sph2d_case c;
+    assert_int_equal(tank_build(&c, &t), 0);
+    snprintf(c.rheology.id, sizeof c.rheology.id, "newtonian");
+    c.rheology.file = strdup(tu_path("tests/plugins/good_stress.so"));
+    sph2d_registry *r = st_stock();
+    sph2d_sim *s = NULL;
+    sph2d_error err = {0};
+    assert_int_equal(sph2d_sim_create(&c, r, &s, &err), SPH2D_ERR_UNSUPPORTED);
+    print_message("%s\n", err.message);
+    assert_null(s);
+    if (!strstr(err.message, "/plugins/rheology 'newtonian' offers sph2d.rheology.stress/1") ||
+        !strstr(err.message, "which this host"))
+        fail_msg("message: %s", err.message);
+    sph2d_case_free(&c);
+    sph2d_registry_free(r);
+}
 
 /* Parameters with which a run would never end are refused at set-up naming them: a Courant
  * number of 1e-300, a fixed step of 1e-300 s or 1e-12 s (below a millionth of the acoustic
@@ -521,6 +543,7 @@ int main(void)
         cmocka_unit_test(test_free_patch_momentum),
         cmocka_unit_test(test_viscous_work_closes_the_energy),
         cmocka_unit_test(test_implausible_start_refused),
+        cmocka_unit_test(test_stress_rheology_refused),
         cmocka_unit_test(test_endless_run_refused),
         cmocka_unit_test(test_eos_state_checked_at_start),
         cmocka_unit_test(test_non_finite_pressure_stops_the_run),
