@@ -331,6 +331,8 @@ static void test_stress_rheology_refused(void **st)
     sph2d_case c;
     assert_int_equal(tank_build(&c, &t), 0);
     snprintf(c.rheology.id, sizeof c.rheology.id, "newtonian");
+    sph2d_paramset_free(c.rheology.params); /* the tank's alpha is artificial's, not newtonian's */
+    c.rheology.params = sph2d_paramset_create();
     c.rheology.file = strdup(tu_path("tests/plugins/good_stress.so"));
     sph2d_registry *r = st_stock();
     sph2d_sim *s = NULL;
