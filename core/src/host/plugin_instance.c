@@ -295,7 +295,10 @@ int sph2d_instance_create(sph2d_registry *r, int kind, const sph2d_plugin_choice
     return SPH2D_OK;
 }
 
-const sph2d_plugin_descriptor *sph2d_instance_descriptor(const sph2d_instance *in) { return in->info; }
+const sph2d_plugin_descriptor *sph2d_instance_descriptor(const sph2d_instance *in)
+{
+    return in->info;
+}
 const void *sph2d_instance_functions(const sph2d_instance *in) { return in->info->functions; }
 
 const void *sph2d_instance_extension(const sph2d_instance *in, const char *id)

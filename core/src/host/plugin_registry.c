@@ -373,8 +373,8 @@ int sph2d_registry_load_file(sph2d_registry *r, const char *path, sph2d_error *e
     if (list == NULL)
         entry_refused(entry, why, sizeof why);
     else if (list->struct_size < SPH2D_PLUGIN_LIST_SIZE_2_0)
-        snprintf(why, sizeof why, "plugin list struct_size %u is smaller than ABI 2.0's (%zu bytes)",
-                 list->struct_size, (size_t)SPH2D_PLUGIN_LIST_SIZE_2_0);
+        snprintf(why, sizeof why, "plugin list struct_size %u is smaller than ABI 2.0's "
+                 "(%zu bytes)", list->struct_size, (size_t)SPH2D_PLUGIN_LIST_SIZE_2_0);
     else if (SPH2D_ABI_MAJOR_OF(list->abi_version) != SPH2D_ABI_MAJOR)
         snprintf(why, sizeof why, "built for ABI %u.%u, this host speaks ABI %u.%u%s",
                  SPH2D_ABI_MAJOR_OF(list->abi_version), SPH2D_ABI_MINOR_OF(list->abi_version),
@@ -564,7 +564,8 @@ int sph2d_registry_load_search_path(sph2d_registry *r, const char *extra)
 
 size_t sph2d_registry_count(const sph2d_registry *r) { return r->n_pl; }
 
-const sph2d_plugin_descriptor *sph2d_registry_get(const sph2d_registry *r, size_t i, const char **file)
+const sph2d_plugin_descriptor *sph2d_registry_get(const sph2d_registry *r, size_t i,
+                                                  const char **file)
 {
     if (i >= r->n_pl)
         return NULL;

@@ -200,7 +200,8 @@ int sph2d_eos_state_check(const sph2d_sim *s, sph2d_error *err)
                            "x = %g, y = %g",
                            (long long)s->step, s->time, pa->id[k],
                            pa->kind[k] == SPH2D_FLUID ? "fluid" : "boundary", body,
-                           sph2d_instance_descriptor(s->eos)->id, pa->rho[k], pa->p[k], pa->c[k], pa->x[k], pa->y[k]);
+                           sph2d_instance_descriptor(s->eos)->id, pa->rho[k], pa->p[k], pa->c[k],
+                           pa->x[k], pa->y[k]);
 }
 
 int sph2d_integrate_step(sph2d_sim *s, sph2d_error *err)

@@ -26,7 +26,8 @@ void sph2d_eos_describe(const sph2d_sim *s, char *buf, size_t len)
     const sph2d_paramset *ps = sph2d_instance_params(s->eos);
     size_t n = ps ? sph2d_paramset_count(ps) : 0, at = 0;
     if (n == 0) {
-        snprintf(buf, len, "/plugins/eos (%s, no parameters)", sph2d_instance_descriptor(s->eos)->id);
+        snprintf(buf, len, "/plugins/eos (%s, no parameters)",
+                 sph2d_instance_descriptor(s->eos)->id);
         return;
     }
     int w = snprintf(buf, len, "/plugins/eos/");
