@@ -1,4 +1,5 @@
 /* The particle interactions: continuity and momentum in the sigma form, delta-SPH, Shepard. */
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <omp.h>
@@ -190,16 +191,19 @@ int sph2d_forces_compute(sph2d_sim *s, sph2d_error *err)
     const int mdbc = s->prm.boundary_model == SPH2D_BOUNDARY_MODEL_MDBC;
     if (mdbc && (rc = sph2d_boundary_mdbc(s, err)) != SPH2D_OK)
         return rc;
-    if ((rc = sph2d_eos_state_check(s, err)) != SPH2D_OK) /* before they reach any force */
-        return rc;
     const int sig = (int)s->prm.sigma;
-#pragma omp parallel for schedule(static)
+    long bad = LONG_MAX; /* the first particle whose EOS state is not finite (storage order) */
+#pragma omp parallel for schedule(static) reduction(min : bad)
     for (size_t k = 0; k < n; k++) {
         double r = pa->rho[k];
         s->pr[k] = sig == 2 ? pa->p[k] / (r * r) : pa->p[k];
         s->vol[k] = pa->mass[k] / r;
         s->ks[k] = pa->kind[s->grid.order[k]];
+        if (!(isfinite(pa->p[k]) && isfinite(pa->c[k]) && isfinite(r)) && (long)k < bad)
+            bad = (long)k;
     }
+    if (bad != LONG_MAX) /* before a non-finite state reaches any force */
+        return sph2d_eos_state_refused(s, (size_t)bad, err);
 
     sph2d_force_consts K;
     K.h = s->prm.h;

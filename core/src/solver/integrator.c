@@ -178,17 +178,9 @@ int sph2d_state_check(const sph2d_sim *s, sph2d_error *err)
                            pa->y[k], pa->vx[k], pa->vy[k], pa->rho[k]);
 }
 
-int sph2d_eos_state_check(const sph2d_sim *s, sph2d_error *err)
+int sph2d_eos_state_refused(const sph2d_sim *s, size_t k, sph2d_error *err)
 {
     const sph2d_particles *pa = &s->pa;
-    long bad = LONG_MAX;
-#pragma omp parallel for schedule(static) reduction(min : bad)
-    for (size_t k = 0; k < pa->n; k++)
-        if (!(isfinite(pa->p[k]) && isfinite(pa->c[k]) && isfinite(pa->rho[k])) && (long)k < bad)
-            bad = (long)k;
-    if (bad == LONG_MAX)
-        return SPH2D_OK;
-    size_t k = (size_t)bad;
     int32_t b = pa->body[k];
     char body[96] = "";
     if (b >= 0)

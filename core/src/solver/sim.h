@@ -318,9 +318,10 @@ int sph2d_hydrostatic_refused(const sph2d_sim *s, const char *src, sph2d_error *
 int sph2d_time_step_plausible(const sph2d_sim *s, double dt, sph2d_error *err);
 /* Checks the state: finite, inside the domain.  SPH2D_ERR_UNSTABLE names the particle. */
 int sph2d_state_check(const sph2d_sim *s, sph2d_error *err);
-/* Checks every particle's density, pressure and sound speed finite after the EOS (and the
- * wall model): SPH2D_ERR_UNSTABLE names the particle, the step and the time. */
-int sph2d_eos_state_check(const sph2d_sim *s, sph2d_error *err);
+/* Particle k's density, pressure or sound speed is not finite after the EOS (and the wall
+ * model): SPH2D_ERR_UNSTABLE naming the particle, the step and the time (forces.c finds k in
+ * the pass that reads p and rho for the pair loop). */
+int sph2d_eos_state_refused(const sph2d_sim *s, size_t k, sph2d_error *err);
 /* hydrostatic.c: initial density from the hydrostatic pressure through the EOS inverse. */
 int sph2d_hydrostatic_init(sph2d_sim *s, sph2d_error *err);
 /* Pressure and sound speed of every particle from its density (EOS plugin). */
